@@ -766,17 +766,23 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
             raise ValueError(f"{spec_path}: unreadable ({err}); remove it to start over") from None
         if old != spec.to_dict():
             raise ValueError(f"{out}: holds a run of a different state point; use another folder")
-    else:
-        atomic_write_json(spec_path, spec.to_dict())
     t_wall0 = time.perf_counter()
+    # build (and so validate) the cell before the folder records the state point: a
+    # refused geometry leaves the folder free for the corrected request
     sim = ShearCell(spec)
+    if not spec_path.exists():
+        atomic_write_json(spec_path, spec.to_dict())
     traj, logf, ckpt = out / "trajectory.gsd", out / "log.gsd", out / "checkpoint.npz"
     n_frames = n_samples = 0
+    # wall-clock seconds of the earlier segments of a resumed run (up to their checkpoint)
+    wall_time_before = 0.0
     if ckpt.exists():
         try:
             with np.load(ckpt, allow_pickle=False) as st:
                 sim.restore(st)
                 n_frames, n_samples = int(st["n_frames"]), int(st["n_samples"])
+                if "wall_time_s" in st.files:
+                    wall_time_before = float(st["wall_time_s"])
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             raise ValueError(
                 f"{ckpt}: cannot resume ({err}); move the folder aside to start over"
@@ -824,8 +830,10 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
                 n_frames += 1
                 ftraj.flush()
                 flog.flush()
+                wall_time = wall_time_before + time.perf_counter() - t_wall0
                 st = sim.state() | {"n_frames": np.array(n_frames),
-                                    "n_samples": np.array(n_samples)}  # fmt: skip
+                                    "n_samples": np.array(n_samples),
+                                    "wall_time_s": np.array(wall_time)}  # fmt: skip
                 buf = io.BytesIO()
                 np.savez(buf, **st)
                 atomic_write_bytes(ckpt, buf.getvalue())
@@ -847,7 +855,8 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         "H": sim.cell.H,
         "steps": sim.step,
         "time": sim.time,
-        "wall_time_s": time.perf_counter() - t_wall0,
+        "wall_time_s": wall_time_before + time.perf_counter() - t_wall0,
+        "wall_time_segment_s": time.perf_counter() - t_wall0,
     }
     if "overlap_max" in log:
         summary["overlap_mean"] = float(np.mean(log["overlap_mean"]))

@@ -91,6 +91,32 @@ def test_folder_of_another_state_point_is_refused(tmp_path):
         run_shear(small_spec(), tmp_path, progress=False)
 
 
+def test_refused_geometry_leaves_the_folder_usable(tmp_path):
+    # issue 15, bug 1: a box too small for the pair cut-off is refused before spec.json
+    # is written, so the corrected request runs in the same folder
+    with pytest.raises(ValueError, match="Lx/Lz"):
+        run_shear(small_spec(Lx=0.5, protocol=OscillatoryShear(cycles=0.25)), tmp_path,
+                  progress=False)  # fmt: skip
+    assert not (tmp_path / "spec.json").exists()
+    summary = run_shear(small_spec(protocol=OscillatoryShear(cycles=0.25)), tmp_path,
+                        progress=False)  # fmt: skip
+    assert summary["completed"]
+
+
+def test_resumed_run_reports_the_total_wall_time(tmp_path):
+    # the checkpoint carries the wall time of the earlier segments; summary.json adds it
+    spec = small_spec(protocol=OscillatoryShear(cycles=0.25))
+    first = run_shear(spec, tmp_path, progress=False, max_wall_time=0.0)
+    assert not first["completed"]
+    with np.load(tmp_path / "checkpoint.npz") as st:
+        before = float(st["wall_time_s"])
+    assert 0.0 < before <= first["wall_time_s"]
+    resumed = run_shear(spec, tmp_path, progress=False)
+    assert resumed["completed"]
+    assert resumed["wall_time_s"] == pytest.approx(before + resumed["wall_time_segment_s"])
+    assert resumed["wall_time_s"] > resumed["wall_time_segment_s"]
+
+
 def two_sphere_cell(theta: float, gap: float):
     """Two equal spheres in a large bulk box, their line of centres at angle theta in x-y."""
     spec = ShearCellSpec(gap=None, phi=0.01, Lx=30.0, Lz=30.0,
