@@ -64,6 +64,8 @@ def job_record(job, warn=None) -> dict | None:
                   "regime"):  # fmt: skip
             rec[k] = struct.get(k)
         rec["profile"] = struct.get("mean_profile")
+        traj = J.fn(job, J.TRAJECTORY_FILE)
+        rec["trajectory"] = traj if os.path.isfile(traj) else None
         rec["reference_diameter"] = struct.get("reference_diameter")
     return rec
 
@@ -200,6 +202,9 @@ def summarize(records: list[dict]) -> list[dict]:
         row["regime"] = recs[0].get("regime")
         prof = [x for x in recs if x.get("profile")]
         row["profile"] = prof[0]["profile"] if prof else None
+        trajs = [x["trajectory"] for x in sorted(recs, key=lambda x: x.get("replica") or 0)
+                 if x.get("trajectory")]  # fmt: skip
+        row["trajectory"] = trajs[0] if trajs else None
         row["reference_diameter"] = prof[0].get("reference_diameter") if prof else None
         rows.append(row)
     bulk = {r["series"]: r for r in rows if r["bulk"]}

@@ -23,7 +23,7 @@ from hoomd_confsusp.workflow import aggregate as A
 
 FIGURES = ("viscosity_vs_gap", "xi_vs_gap", "viscosity_vs_xi", "hydro_contact_vs_gap",
            "bridges_vs_gap", "y_histograms", "phi_comparison", "bidisperse",
-           "hydrodynamic_viscosity_vs_gap")  # fmt: skip
+           "hydrodynamic_viscosity_vs_gap", "cross_sections")  # fmt: skip
 
 
 def _plt():
@@ -303,6 +303,77 @@ def fig_hydrodynamic_viscosity_vs_gap(rows, out_dir):
     return _save(fig, out_dir, "hydrodynamic_viscosity_vs_gap", any(r["synthetic"] for r in rows))
 
 
+def pick_cross_section_gaps(gaps, n: int = 2) -> tuple[list[float], list[float]]:
+    """Up to ``n`` commensurate and ``n`` incommensurate gaps between 2.5 and 5.
+
+    Commensurate: H/2a nearest to an integer (whole layers fit); incommensurate: nearest
+    to a half-integer (the seed's buckled gaps, 3.5 and 3.9). Ties go to the smaller gap.
+    """
+    pool = sorted({float(g) for g in gaps if 2.5 <= g <= 5.0})
+
+    def frac(g):
+        return abs(g - round(g))
+
+    com = sorted(pool, key=lambda g: (frac(g), g))
+    com = sorted([g for g in com if frac(g) <= 0.125][:n])
+    inc = sorted(pool, key=lambda g: (abs(frac(g) - 0.5), g))
+    inc = sorted([g for g in inc if frac(g) >= 0.375][:n])
+    return com, inc
+
+
+def fig_cross_sections(rows, out_dir):
+    """x-z cross-sections of the middle layer, coloured by height (seed, Appendix A).
+
+    For two commensurate and two incommensurate gaps of the main series: the spheres of
+    the layer nearest the mid-plane in the last frame of the first replica, drawn at
+    their size in the x-z plane (flow to the right, vorticity up) and coloured by their
+    height y/2a above the bottom wall. Buckled stripes show as bands of one colour
+    along x.
+    """
+    s = [r for r in _series(rows, main_series(rows)) if r.get("trajectory")]
+    com, inc = pick_cross_section_gaps([r["gap"] for r in s])
+    picks = [(g, "commensurate") for g in com] + [(g, "incommensurate") for g in inc]
+    if not picks:
+        return None
+    from matplotlib.collections import EllipseCollection
+
+    from hoomd_confsusp.analysis.frames import read_frame
+    from hoomd_confsusp.analysis.layering import assign_layers, layering_order
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(picks), figsize=(3.6 * len(picks), 3.9), squeeze=False)
+    by_gap = {r["gap"]: r for r in s}
+    for ax, (gap, kind) in zip(axes[0], picks, strict=True):
+        conf = read_frame(by_gap[gap]["trajectory"], -1)
+        lay = layering_order(conf)
+        labels = assign_layers(conf, layering=lay)
+        h = conf.heights()
+        d_ref = conf.reference_diameter
+        if lay.n_layers:
+            mids = [0.5 * (lo + hi) for lo, hi in lay.layer_bounds]
+            mid = int(np.argmin([abs(m - 0.5 * conf.gap) for m in mids]))
+            sel = labels == mid
+        else:  # no layers resolved: a slab one diameter thick about the mid-plane
+            sel = np.abs(h - 0.5 * conf.gap) < 0.5 * d_ref
+        pos = conf.suspension_positions()[sel]
+        dia = conf.suspension_diameters()[sel]
+        order = np.argsort(h[sel])
+        coll = EllipseCollection(dia[order], dia[order], np.zeros(order.size), units="xy",
+                                 offsets=pos[order][:, [0, 2]], offset_transform=ax.transData,
+                                 cmap="viridis", edgecolors="k", linewidths=0.2)  # fmt: skip
+        coll.set_array(h[sel][order] / d_ref)
+        ax.add_collection(coll)
+        Lx, _, Lz = conf.box
+        ax.set_xlim(-Lx / 2, Lx / 2)
+        ax.set_ylim(-Lz / 2, Lz / 2)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [a] (flow)")
+        ax.set_ylabel("z [a] (vorticity)")
+        ax.set_title(f"H/2a = {gap:g} ({kind})", fontsize=9)
+        fig.colorbar(coll, ax=ax, shrink=0.7, label="y / 2a")
+    return _save(fig, out_dir, "cross_sections", any(r["synthetic"] for r in rows))
+
+
 def make_figures(rows: list[dict], out_dir: str, fingerprint: str | None = None) -> dict:
     """Draw every figure, write ``results.csv`` and ``manifest.json``; return the manifest."""
     os.makedirs(out_dir, exist_ok=True)
@@ -324,7 +395,7 @@ def make_figures(rows: list[dict], out_dir: str, fingerprint: str | None = None)
             if os.path.exists(p):
                 os.unlink(p)
     A.write_table(
-        [{k: v for k, v in r.items() if k != "profile"} for r in rows],
+        [{k: v for k, v in r.items() if k not in ("profile", "trajectory")} for r in rows],
         os.path.join(out_dir, "results.csv"),
     )
     manifest = {

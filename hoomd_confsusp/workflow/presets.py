@@ -146,6 +146,73 @@ def reduced_study(
     return specs
 
 
+#: Gaps H/2a of the medium study's phi = 0.52 sweep: the oscillating and rising range in
+#: steps of a quarter diameter, then the approach to the bulk.
+MEDIUM_GAPS = tuple(2.0 + 0.25 * k for k in range(17)) + (7.0, 8.0, 10.0, 12.0)
+#: Gaps of the medium study that get a second replica (the range the seed's findings
+#: hinge on).
+MEDIUM_REPLICATED_GAPS = tuple(g for g in MEDIUM_GAPS if g <= 6.0)
+#: Gaps of the medium study's phi = 0.38 sweep.
+MEDIUM_GAPS_LOW_PHI = (2.5, 3.0, 3.5, 4.0, 5.0)
+#: Gaps of the medium study's bidisperse (r = 1, 3) sweeps.
+MEDIUM_GAPS_BIDISPERSE = (2.5, 3.0, 4.0, 6.0)
+#: Wall edge Lx = Lz [a] of the medium study, from the finite-size check
+#: (projects/confinement/convergence/): see :func:`medium_study`.
+MEDIUM_L = 16.0
+#: Edge of the medium study's bulk Lees-Edwards boxes [a].
+MEDIUM_BULK_L = 12.0
+#: Cycles of the medium study (the last one analysed), from the protocol check.
+MEDIUM_CYCLES = 5
+#: One-body drag fraction of the medium study's overdamped integrator, from the model
+#: fidelity check against the seed's inertial, drag-free model.
+MEDIUM_SELF_DRAG = 0.01
+
+
+def medium_study(
+    replicas: int = 2,
+    L: float = MEDIUM_L,
+    bulk_L: float = MEDIUM_BULK_L,
+    cycles: float = MEDIUM_CYCLES,
+    self_drag: float = MEDIUM_SELF_DRAG,
+    max_step: float = 4e-3,
+) -> list[ShearCellSpec]:
+    """The seed's study at the smallest size and protocol that the convergence checks pass.
+
+    Issue 12's design: phi = 0.52 monodisperse over :data:`MEDIUM_GAPS` (``replicas``
+    replicas at H/2a <= 6, one above), phi = 0.38 over :data:`MEDIUM_GAPS_LOW_PHI` and
+    the seed's bidisperse 2 um / 1.3 um suspensions at r = 1 and 3 over
+    :data:`MEDIUM_GAPS_BIDISPERSE`, each series with a bulk Lees-Edwards reference per
+    replica. The overdamped integrator with a weak one-body drag stands in for the
+    seed's inertial velocity Verlet at St = 0.01 without drag (the fidelity check in
+    ``projects/confinement/convergence/`` measures how far the two are apart).
+
+    Args:
+        replicas: replicas of the phi = 0.52 series at H/2a <= 6 (and of its bulk).
+        L: wall edge Lx = Lz [a].
+        bulk_L: edge of the bulk boxes [a].
+        cycles: shear cycles at gamma0 = 1; the last one is analysed, as in the seed.
+        self_drag: fraction of the isolated-sphere Stokes drag.
+        max_step: the integrator's largest displacement [a] and strain per step.
+
+    Returns:
+        The state points.
+    """
+    base = ShearCellSpec(
+        gap=4.0, phi=0.52, Lx=float(L), Lz=float(L), wall=SEED_WALL,
+        protocol=OscillatoryShear(gamma0=1.0, cycles=float(cycles), analysed_cycles=1),
+        integrator=Overdamped(max_displacement=max_step, max_strain_step=max_step,
+                              self_drag=self_drag),
+        frames_per_cycle=10, samples_per_cycle=100,
+    )  # fmt: skip
+    bulk = {"Lx": float(bulk_L), "Lz": float(bulk_L)}
+    specs = _sweep(base, MEDIUM_REPLICATED_GAPS, replicas, bulk)
+    specs += _sweep(base, [g for g in MEDIUM_GAPS if g not in MEDIUM_REPLICATED_GAPS], 1, None)
+    specs += _sweep(base, MEDIUM_GAPS_LOW_PHI, 1, bulk, phi=0.38)
+    for r in (1, 3):
+        specs += _sweep(base, MEDIUM_GAPS_BIDISPERSE, 1, bulk, species=seed_bidisperse(r))
+    return specs
+
+
 # ----------------------------------------------------------------------------------------
 # Stokesian dynamics on Brownian-dynamics frames (seed, Methods "Stokesian Dynamics")
 
@@ -240,7 +307,16 @@ REDUCED_STOKESIAN = StokesianSettings(
     frames=3, frame_stride=3, method="dense",
 )  # fmt: skip
 
-STOKESIAN_PRESETS = {"seed": SEED_STOKESIAN, "reduced": REDUCED_STOKESIAN}
+#: The medium study's: 500 spheres per Brownian configuration (the reduced Brownian
+#: protocol: 2 tau_D compression, 5 cycles at gamma0 = 1.3), 10 frames of its last three
+#: cycles, matrix-free.
+MEDIUM_STOKESIAN = StokesianSettings(
+    base="reduced", brownian={"n_particles": 500}, frames=10, frame_stride=3,
+    method="matrix_free",
+)  # fmt: skip
+
+STOKESIAN_PRESETS = {"seed": SEED_STOKESIAN, "medium": MEDIUM_STOKESIAN,
+                     "reduced": REDUCED_STOKESIAN}  # fmt: skip
 
 
 def stokesian_settings(preset: str = "reduced", **overrides) -> StokesianSettings:
@@ -263,6 +339,7 @@ def stokesian_settings(preset: str = "reduced", **overrides) -> StokesianSetting
 
 PRESETS: dict[str, Callable[..., list[ShearCellSpec]]] = {
     "seed": seed_study,
+    "medium": medium_study,
     "reduced": reduced_study,
 }
 

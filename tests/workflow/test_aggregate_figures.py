@@ -4,8 +4,10 @@ import os
 
 import pytest
 
+from hoomd_confsusp.models import ShearCellSpec
 from hoomd_confsusp.workflow import aggregate as A
 from hoomd_confsusp.workflow import figures as F
+from hoomd_confsusp.workflow import synthetic
 
 
 def rec(series, gap, eta, rep=0, spread=0.1, xi=None, phi=0.52, r=0.0, bridges=None):
@@ -96,13 +98,19 @@ def test_make_figures_writes_png_and_pdf_for_every_figure(tmp_path):
             rec(f"b{r_}", 2.0, 10.0, r=r_),
             rec(f"b{r_}", 4.0, 8.5, r=r_),
         ]
+    recs.append(rec("m", 3.5, 9.5, xi=0.6, bridges=1.0))
+    for r_ in recs:  # small synthetic trajectories for the cross-section figure
+        if r_["series"] == "m" and r_["gap"] in (3.0, 3.5):
+            out = tmp_path / "runs" / str(r_["gap"])
+            synthetic.run_shear(ShearCellSpec(gap=r_["gap"], Lx=6.0, Lz=6.0), out)
+            r_["trajectory"] = str(out / "trajectory.gsd")
     rows = A.summarize(recs)
     m = F.make_figures(rows, str(tmp_path), fingerprint="abc")
     assert set(m["figures"]) == set(F.FIGURES), m["skipped"]
     for name in F.FIGURES:
         assert (tmp_path / f"{name}.png").stat().st_size > 1000
         assert (tmp_path / f"{name}.pdf").is_file()
-    assert m["fit_viscosity_xi"]["n"] == 4
+    assert m["fit_viscosity_xi"]["n"] == 5
     assert json.loads((tmp_path / "manifest.json").read_text())["fingerprint"] == "abc"
     assert (tmp_path / "results.csv").read_text().startswith("phi,r,gap")
 
@@ -120,3 +128,12 @@ def test_hydrodynamic_rows_add_the_solvent_to_the_lr_part():
     assert conf["lr_hydro"] == pytest.approx(1.0 + 4.0)
     assert conf["lr_hydro_err"] == pytest.approx(0.4 * 0.5)
     assert conf["sd_eta"] == pytest.approx(3.3) and conf["sd_eta_err"] == pytest.approx(0.05)
+
+
+def test_cross_section_gaps_are_commensurate_and_incommensurate():
+    gaps = [2.0, 2.25, 2.5, 2.75, 3.0, 3.25, 3.5, 3.75, 4.0, 4.5, 5.0, 6.0, 8.0]
+    com, inc = F.pick_cross_section_gaps(gaps)
+    assert com == [3.0, 4.0]
+    assert inc == [2.5, 3.5]
+    assert F.pick_cross_section_gaps([2.0, 6.0]) == ([], [])
+    assert F.pick_cross_section_gaps([3.0, 3.9]) == ([3.0, 3.9], [])  # 3.9 is near 4

@@ -50,3 +50,25 @@ def test_replicas_multiply_and_differ_in_seed():
 def test_unknown_preset_lists_the_known_ones():
     with pytest.raises(ValueError, match="unknown preset 'nope'.*reduced, seed"):
         presets.get_preset("nope")
+
+
+def test_medium_preset_follows_the_issue_design():
+    specs = presets.get_preset("medium")
+    main = [s for s in specs if s.phi == 0.52 and len(s.species) == 1 and not s.bulk]
+    gaps0 = sorted(s.gap for s in main if s.replica == 0)
+    assert gaps0 == [2.0 + 0.25 * k for k in range(17)] + [7.0, 8.0, 10.0, 12.0]
+    assert sorted(s.gap for s in main if s.replica == 1) == gaps0[:17]
+    low = sorted(s.gap for s in specs if s.phi == 0.38 and not s.bulk)
+    assert low == [2.5, 3.0, 3.5, 4.0, 5.0]
+    for r in (1.0, 3.0):
+        bi = [s for s in specs if len(s.species) == 2 and s.species[1].number_fraction == r]
+        assert sorted(s.gap for s in bi if not s.bulk) == [2.5, 3.0, 4.0, 6.0]
+        assert sum(s.bulk for s in bi) == 1
+    # one bulk per series and replica: phi 0.52 (2 replicas), 0.38, r = 1, r = 3
+    assert sum(s.bulk for s in specs) == 5
+    assert all(s.protocol.analysed_cycles == 1 for s in specs)
+    assert all(s.Lx == presets.MEDIUM_L for s in specs if not s.bulk)
+    assert all(s.integrator.self_drag == presets.MEDIUM_SELF_DRAG for s in specs)
+    sd = presets.stokesian_settings("medium")
+    assert sd.method == "matrix_free" and sd.frames == 10
+    assert sd.brownian["n_particles"] >= 500

@@ -1,0 +1,162 @@
+"""Finite-size, protocol and model-fidelity checks that decide the study's preset (issue 12).
+
+Three groups of shear-cell runs, all at phi = 0.52, monodisperse, rough walls of
+0.1-diameter particles that lubricate (the presets' walls):
+
+* ``fidelity``: the seed's model (inertial velocity Verlet at St = 0.01, no one-body
+  drag) against the overdamped integrator with the full one-body drag (self_drag 1)
+  and with the drag reduced (0.01, 0.001), at H/2a = 2.5, 3.5, 4 and in the bulk,
+  8a x 8a walls, 3 cycles (last 2 analysed). What the drag changes decides the model.
+* ``size``: the chosen model at H/2a = 3, 3.5, 4 with Lx = Lz = 8, 16, 24, 32 a (and
+  bulk boxes of edge 8, 12, 16 a), 3 cycles.
+* ``cycles``: the chosen model and size with 10 cycles; |eta*| is evaluated over the
+  last cycle of the first 3, 5 and 10 cycles (the same run, re-analysed), so the
+  3-, 5- and 10-cycle protocols differ only in how long the transient lasted.
+
+Usage (from this folder; resumable: run it again to go on)::
+
+    python convergence.py list
+    python convergence.py run --group fidelity --only inertial   # the slow ones
+    python convergence.py run --group fidelity --skip inertial
+    python convergence.py run --group size
+    python convergence.py table          # -> convergence/convergence.csv, .md, figure
+
+Runs live in ``convergence/runs/<name>/`` (not committed; the summaries and the table
+are). Set ``--model`` of the size and cycle groups with ``CONFSUSP_CONVERGENCE_DRAG``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import pathlib
+import sys
+import time
+
+HERE = pathlib.Path(__file__).resolve().parent
+OUT = HERE / "convergence"
+RUNS = OUT / "runs"
+
+FIDELITY_GAPS = (2.5, 3.5, 4.0)
+SIZE_GAPS = (3.0, 3.5, 4.0)
+SIZES = (8.0, 16.0, 24.0, 32.0)
+BULK_SIZES = (8.0, 12.0, 16.0)
+#: The overdamped integrator's step (the reduced preset's: displacement and strain).
+MAX_STEP = 4e-3
+#: The model of the size and cycle groups: overdamped with this one-body drag fraction.
+CHOSEN_DRAG = float(os.environ.get("CONFSUSP_CONVERGENCE_DRAG", "0.01"))
+CHOSEN_SIZE = float(os.environ.get("CONFSUSP_CONVERGENCE_SIZE", "16"))
+
+
+def _spec(gap, L, integrator, cycles=3.0, analysed=2):
+    from hoomd_confsusp.models import OscillatoryShear, ShearCellSpec
+    from hoomd_confsusp.workflow.presets import SEED_WALL
+
+    return ShearCellSpec(
+        gap=gap, phi=0.52, Lx=float(L), Lz=float(L), wall=SEED_WALL,
+        protocol=OscillatoryShear(gamma0=1.0, cycles=float(cycles), analysed_cycles=analysed),
+        integrator=integrator, frames_per_cycle=10, samples_per_cycle=100,
+    )  # fmt: skip
+
+
+def _models():
+    from hoomd_confsusp.models import Inertial, Overdamped
+
+    def od(drag):
+        return Overdamped(max_displacement=MAX_STEP, max_strain_step=MAX_STEP, self_drag=drag)
+
+    return {
+        "inertial": Inertial(stokes_number=0.01, self_drag=0.0),
+        "drag1": od(1.0),
+        "drag0.01": od(0.01),
+        "drag0.001": od(0.001),
+    }
+
+
+def _gap_name(gap):
+    return "bulk" if gap is None else f"gap{gap:g}"
+
+
+def runs() -> dict[str, tuple[str, object]]:
+    """Every run: name -> (group, spec), in the order they should run."""
+    models = _models()
+    out = {}
+    for model in ("inertial", "drag1", "drag0.01", "drag0.001"):
+        for gap in (*FIDELITY_GAPS, None):
+            out[f"fidelity_{model}_L8_{_gap_name(gap)}"] = (
+                "fidelity", _spec(gap, 8.0, models[model]))  # fmt: skip
+    chosen = _models()["drag0.01"]
+    chosen = dataclasses.replace(chosen, self_drag=CHOSEN_DRAG)
+    tag = f"drag{CHOSEN_DRAG:g}"
+    for L in SIZES:
+        for gap in SIZE_GAPS:
+            out[f"size_{tag}_L{L:g}_{_gap_name(gap)}"] = ("size", _spec(gap, L, chosen))
+    for L in BULK_SIZES:
+        out[f"size_{tag}_L{L:g}_bulk"] = ("size", _spec(None, L, chosen))
+    for gap in (*SIZE_GAPS, None):
+        L = CHOSEN_SIZE if gap is not None else min(CHOSEN_SIZE, 12.0)
+        out[f"cycles_{tag}_L{L:g}_{_gap_name(gap)}"] = (
+            "cycles", _spec(gap, L, chosen, cycles=10.0, analysed=1))  # fmt: skip
+    return out
+
+
+def _done(name) -> bool:
+    p = RUNS / name / "summary.json"
+    try:
+        return bool(json.loads(p.read_text()).get("completed"))
+    except (OSError, ValueError):
+        return False
+
+
+def cmd_list(args) -> int:
+    for name, (group, _) in runs().items():
+        print(f"{'done' if _done(name) else '    '}  {group:9s} {name}")
+    return 0
+
+
+def cmd_run(args) -> int:
+    from hoomd_confsusp.shear import run_shear
+
+    todo = [
+        (n, s)
+        for n, (g, s) in runs().items()
+        if g in args.group
+        and (not args.only or any(o in n for o in args.only))
+        and not any(k in n for k in args.skip)
+        and not _done(n)
+    ]
+    print(f"{len(todo)} runs to do", flush=True)
+    for name, spec in todo:
+        t0 = time.time()
+        print(f"{time.strftime('%H:%M:%S')} start {name}", flush=True)
+        try:
+            s = run_shear(spec, RUNS / name, progress=False)
+        except Exception as err:  # noqa: BLE001 (one bad run does not stop the others)
+            print(f"  FAILED {name}: {err}", flush=True)
+            continue
+        eta = s.get("eta_star", float("nan"))
+        print(f"  done {name}: |eta*| {eta:.4g} N {s['n_particles']} steps {s['steps']} "
+              f"{time.time() - t0:.0f} s", flush=True)  # fmt: skip
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    sub.add_parser("list").set_defaults(func=cmd_list)
+    r = sub.add_parser("run")
+    r.add_argument("--group", nargs="+", default=["fidelity", "size", "cycles"])
+    r.add_argument("--only", nargs="*", default=[], help="run names containing any of these")
+    r.add_argument("--skip", nargs="*", default=[], help="skip names containing any of these")
+    r.set_defaults(func=cmd_run)
+    t = sub.add_parser("table")
+    t.set_defaults(func=lambda a: __import__("convergence_table").main())
+    args = ap.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
