@@ -68,7 +68,16 @@ def add_parser(subparsers) -> None:
         default="auto",
         help="solver: dense (exact inverse), matrix_free (spectral-Ewald far field + "
         "GMRES), matrix_free_direct (direct reciprocal sum); auto: dense up to 500 "
-        "suspension spheres, matrix_free above (default)",
+        "particles in all (suspension + wall spheres), matrix_free above (default)",
+    )
+    p.add_argument(
+        "--max-dense-memory",
+        type=float,
+        default=None,
+        metavar="GIB",
+        help="refuse the dense solver when its memory estimate (suspension + wall "
+        "particles) exceeds this many GiB or the available memory (default 4: "
+        "stokesian.evaluate.DENSE_MEMORY_LIMIT_GIB)",
     )
     p.add_argument(
         "--zero-net-wall-force",
@@ -100,7 +109,7 @@ def run(args) -> int:
     """Evaluate the selected frames; return the exit status."""
     from hoomd_confsusp.analysis.frames import open_trajectory, read_frame
     from hoomd_confsusp.analysis.trajectory import select_frames
-    from hoomd_confsusp.stokesian.evaluate import evaluate_configuration
+    from hoomd_confsusp.stokesian.evaluate import DENSE_MEMORY_LIMIT_GIB, evaluate_configuration
 
     # a frame without diameters is an error here, not a warning: radii set the physics
     warnings.filterwarnings("error", message=".*particles/diameter.*")
@@ -115,6 +124,10 @@ def run(args) -> int:
     if not idx:
         print("confsusp stokesian: the frame selection is empty", file=sys.stderr)
         return 2
+    max_dense = DENSE_MEMORY_LIMIT_GIB if args.max_dense_memory is None else args.max_dense_memory
+    if not max_dense > 0:
+        print("confsusp stokesian: --max-dense-memory must be positive (GiB)", file=sys.stderr)
+        return 2
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "stokesian.json")
     doc = {
@@ -128,6 +141,7 @@ def run(args) -> int:
             "tol": args.tol,
             "method": args.method,
             "zero_net_wall_force": args.zero_net_wall_force,
+            "max_dense_memory_gib": max_dense,
         },
     }
     for i in idx:
@@ -144,9 +158,16 @@ def run(args) -> int:
                 method=args.method,
                 zero_net_wall_force=args.zero_net_wall_force,
                 compare_lubrication_repulsion=args.compare_lubrication_repulsion,
+                max_dense_gib=max_dense,
             )
         except (ValueError, UserWarning, np.linalg.LinAlgError) as err:
             print(f"confsusp stokesian: frame {i}: {err}", file=sys.stderr)
+            return 1
+        except MemoryError as err:
+            print(
+                f"confsusp stokesian: frame {i}: out of memory ({err}); use --method matrix_free",
+                file=sys.stderr,
+            )
             return 1
         res["frame"] = int(i)
         res["wall_time_s"] = time.perf_counter() - t0

@@ -35,8 +35,11 @@ import numpy as np
 from .viscosity import confined_viscosity, wall_layers
 
 __all__ = [
+    "DENSE_MEMORY_LIMIT_GIB",
     "MATRIX_FREE_ABOVE",
+    "available_memory_bytes",
     "choose_method",
+    "dense_memory_bytes",
     "evaluate_configuration",
     "near_contact_pairs",
     "lubrication_repulsion_viscosity",
@@ -44,26 +47,91 @@ __all__ = [
     "walls_for",
 ]
 
-#: suspension-particle count above which :func:`evaluate_configuration` uses the
-#: matrix-free (spectral-Ewald + GMRES) path: the dense path needs 8 (11 N_tot)^2 bytes
-#: per matrix (N_tot = 500 + walls: ~1 GB) and O(N^3) time
+#: particle count (suspension + wall spheres) above which :func:`choose_method` picks the
+#: matrix-free (spectral-Ewald + GMRES) path: the dense path holds a few matrices of
+#: 8 (11 N)^2 bytes (N = 500: ~1 GiB at its peak) and takes O(N^3) time
 MATRIX_FREE_ABOVE = 500
 
+#: peak memory of the dense path in units of one 11N x 11N float64 matrix (measured with
+#: tracemalloc on confined frames: 4.7 at 297 particles, 3.9 at 521)
+DENSE_MATRICES_AT_PEAK = 4
 
-def choose_method(n_suspension, method="auto"):
+#: largest dense-path memory estimate (GiB) that :func:`choose_method` accepts by default
+DENSE_MEMORY_LIMIT_GIB = 4.0
+
+_GIB = 1024.0**3
+
+
+def dense_memory_bytes(n_particles):
+    """Estimated peak memory (bytes) of the dense path for ``n_particles`` spheres.
+
+    Args:
+        n_particles: Every particle of the problem: suspension and wall spheres.
+
+    Returns:
+        ``DENSE_MATRICES_AT_PEAK * 8 * (11 n_particles)^2``.
+    """
+    return DENSE_MATRICES_AT_PEAK * 8.0 * (11.0 * n_particles) ** 2
+
+
+def available_memory_bytes():
+    """The memory the kernel reports as available (``MemAvailable``), or None if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def choose_method(n_suspension, method="auto", n_wall=0, max_dense_gib=DENSE_MEMORY_LIMIT_GIB):
     """The solution method for a configuration: ``"dense"`` or ``"matrix_free"``.
+
+    The choice and the memory estimate count every particle of the problem, suspension
+    and wall spheres alike (a frame's rough walls can hold many more spheres than the
+    suspension).
 
     Args:
         n_suspension: Number of suspension particles.
-        method: ``"auto"`` (matrix-free above :data:`MATRIX_FREE_ABOVE` particles,
-            dense otherwise), or an explicit method of
+        method: ``"auto"`` (dense up to :data:`MATRIX_FREE_ABOVE` particles in all when
+            its memory estimate fits, matrix-free otherwise), or an explicit method of
             :func:`.viscosity.confined_viscosity`.
+        n_wall: Number of wall particles.
+        max_dense_gib: Largest dense-path memory estimate (GiB) accepted.
 
     Returns:
         The method name.
+
+    Raises:
+        ValueError: before any allocation, if ``method`` is ``"dense"`` and its memory
+            estimate (:func:`dense_memory_bytes`) exceeds ``max_dense_gib`` or the
+            available memory; the message gives the estimate and what to change.
     """
+    n_total = int(n_suspension) + int(n_wall)
+    need = dense_memory_bytes(n_total)
+    limit = max_dense_gib * _GIB
+    available = available_memory_bytes()
+    fits = need <= limit and (available is None or need <= available)
     if method == "auto":
-        return "matrix_free" if n_suspension > MATRIX_FREE_ABOVE else "dense"
+        return "dense" if n_total <= MATRIX_FREE_ABOVE and fits else "matrix_free"
+    if method == "dense" and not fits:
+        if need > limit:
+            why = (
+                f"more than the limit of {max_dense_gib:g} GiB; use the matrix-free method "
+                "(--method matrix_free, or auto), or raise the limit (--max-dense-memory, "
+                "max_dense_gib) on a machine with that much free memory"
+            )
+        else:
+            why = (
+                f"more than the {available / _GIB:.1f} GiB of memory available; use the "
+                "matrix-free method (--method matrix_free, or auto)"
+            )
+        raise ValueError(
+            f"the dense method needs about {need / _GIB:.1f} GiB for {n_total} particles "
+            f"({n_suspension} suspension + {n_wall} wall), {why}"
+        )
     return method
 
 
@@ -283,6 +351,7 @@ def evaluate_configuration(
     compare_lubrication_repulsion=False,
     method="auto",
     zero_net_wall_force=False,
+    max_dense_gib=DENSE_MEMORY_LIMIT_GIB,
 ):
     """Stokesian-dynamics viscosity of one confined configuration.
 
@@ -304,6 +373,8 @@ def evaluate_configuration(
             once on stderr.
         zero_net_wall_force: let both walls translate together so that the net wall
             force vanishes (see :func:`.viscosity.confined_viscosity`).
+        max_dense_gib: Largest memory estimate (GiB) of the dense path, counting
+            suspension and wall particles (see :func:`choose_method`).
 
     Returns:
         dict (JSON-ready): ``eta_wall``, ``eta_stresslet``, per-particle ``S_xy``,
@@ -324,15 +395,17 @@ def evaluate_configuration(
     xw, aw, top, source = walls_for(conf, wall_radius, wall_spacing, wall_layers_per_side)
     lx, ly, lz = conf.box
     box = ProjectBox(lx, max(ly, conf.gap), lz, kind="slab")
-    used = choose_method(x.shape[0], method)
+    n_total = x.shape[0] + xw.shape[0]
+    used = choose_method(x.shape[0], method, n_wall=xw.shape[0], max_dense_gib=max_dense_gib)
     if method == "auto" and used != "dense":
         note = ""
         if tol is not None and tol < 1e-8:
             note = f"; an Ewald tol of {tol:g} makes the FFT windows large and slow"
         _announce(
-            f"stokesian: {x.shape[0]} suspension particles > {MATRIX_FREE_ABOVE}: using the "
-            "matrix-free path (spectral-Ewald far field, GMRES with the near-field "
-            f"preconditioner{note})"
+            f"stokesian: {n_total} particles ({x.shape[0]} suspension + {xw.shape[0]} wall; "
+            f"dense up to {MATRIX_FREE_ABOVE}, about "
+            f"{dense_memory_bytes(n_total) / _GIB:.1f} GiB): using the matrix-free path "
+            f"(spectral-Ewald far field, GMRES with the near-field preconditioner{note})"
         )
     r = confined_viscosity(
         x,

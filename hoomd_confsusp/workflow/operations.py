@@ -598,10 +598,10 @@ def _evaluate_bulk_frame(path: str, index: int, settings, method: str) -> dict:
     if d.size == 0 or not np.all(np.isfinite(d)) or np.any(d <= 0):
         raise ValueError("the frame's diameters must be positive")
     x = np.asarray(f.particles.position, float)
-    if method == "auto":
-        from hoomd_confsusp.stokesian.evaluate import choose_method
+    from hoomd_confsusp.stokesian.evaluate import choose_method
 
-        method = choose_method(x.shape[0], "auto")
+    # auto picks by size; an explicit dense is refused (ValueError) when it cannot fit
+    method = choose_method(x.shape[0], method)
     box = ProjectBox(lx, ly, lz, kind="lees_edwards", strain=xy)
     tol = {} if settings.tol is None else {"tol": settings.tol}
     r = high_frequency_viscosity(x, 0.5 * d, box, lubrication=True, method=method, **tol)

@@ -8,6 +8,7 @@ import pytest
 
 from hoomd_confsusp.box import Box as ProjectBox
 from hoomd_confsusp.cli import main
+from hoomd_confsusp.stokesian import evaluate
 from hoomd_confsusp.stokesian.evaluate import lubrication_repulsion_viscosity
 from hoomd_confsusp.stokesian.rpy import Box, RPYMobility, as_cell
 from hoomd_confsusp.stokesian.viscosity import high_frequency_viscosity, wall_layers
@@ -166,3 +167,41 @@ def test_stokesian_cli_zero_net_wall_force(tmp_path):
     assert doc["options"]["zero_net_wall_force"] is True
     net = np.asarray(doc["frames"][0]["net_wall_force"])
     assert np.all(np.abs(net) < 1e-8)
+
+
+def _rough_wall_frame(path, n_side):
+    """Two suspension spheres between two square layers of n_side^2 wall spheres each."""
+    L, s = 8.0, 8.0 / n_side
+    g = (np.arange(n_side) + 0.5) * s - L / 2
+    gx, gz = np.meshgrid(g, g, indexing="ij")
+    layer = np.column_stack([gx.ravel(), np.zeros(gx.size), gz.ravel()])
+    bottom, top = layer + [0.0, -3.0 - s / 2, 0.0], layer + [0.0, 3.0 + s / 2, 0.0]
+    x = np.concatenate([[[-1.5, 0.0, 0.0], [1.5, 0.0, 0.0]], bottom, top])
+    f = gsd.hoomd.Frame()
+    f.configuration.box = [L, 8.0 + 2 * s, L, 0, 0, 0]
+    f.particles.N = len(x)
+    f.particles.position = x.astype(np.float32)
+    f.particles.diameter = np.concatenate([[2.0, 2.0], np.full(2 * gx.size, s)]).astype(np.float32)
+    f.particles.types = ["A", "wall_bottom", "wall_top"]
+    f.particles.typeid = np.repeat([0, 1, 2], [2, gx.size, gx.size]).astype(np.uint32)
+    with gsd.hoomd.open(path, "w") as t:
+        t.append(f)
+
+
+def test_method_choice_and_memory_estimate_count_the_wall_particles(tmp_path, capsys):
+    # issue 15, bug 2: 48 spheres + 3200 wall particles are not a small dense problem
+    assert evaluate.choose_method(48, "auto", n_wall=3200) == "matrix_free"
+    assert evaluate.choose_method(48, "auto", n_wall=20) == "dense"
+    with pytest.raises(ValueError, match=r"GiB for 3248 particles \(48 suspension \+ 3200 wall"):
+        evaluate.choose_method(48, "dense", n_wall=3200)
+    assert evaluate.dense_memory_bytes(3248) > 30 * 1024**3
+    # the CLI refuses before allocating, names the estimate and what to change
+    path = tmp_path / "rough.gsd"
+    _rough_wall_frame(path, 16)  # 2 + 512 particles: ~1 GiB on the dense path
+    out = tmp_path / "sd"
+    args = ["stokesian", str(path), "--out", str(out), "--method", "dense"]
+    assert main([*args, "--max-dense-memory", "0.5"]) == 1
+    err = capsys.readouterr().err
+    assert "514 particles (2 suspension + 512 wall)" in err
+    assert "--method matrix_free" in err and "GiB" in err
+    assert not (out / "stokesian.json").exists()
