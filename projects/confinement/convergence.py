@@ -9,16 +9,19 @@ Three groups of shear-cell runs, all at phi = 0.52, monodisperse, rough walls of
   8a x 8a walls, 3 cycles (last 2 analysed). What the drag changes decides the model.
 * ``size``: the chosen model at H/2a = 3, 3.5, 4 with Lx = Lz = 8, 16, 24, 32 a (and
   bulk boxes of edge 8, 12, 16 a), 3 cycles.
-* ``cycles``: the chosen model and size with 10 cycles; |eta*| is evaluated over the
-  last cycle of the first 3, 5 and 10 cycles (the same run, re-analysed), so the
-  3-, 5- and 10-cycle protocols differ only in how long the transient lasted.
+* ``cycles``: the chosen model and size (16a; bulk 12a) with 10 cycles; |eta*| is
+  evaluated over the last cycle of the first 3, 5 and 10 cycles (the same run,
+  re-analysed), so the 3-, 5- and 10-cycle protocols differ only in how long the
+  transient lasted. Their first 3 cycles (last 2 analysed) are also the size group's
+  rows at the chosen size: the integration is deterministic and does not depend on
+  the planned duration, so a 3-cycle run would repeat them step for step.
 
 Usage (from this folder; resumable: run it again to go on)::
 
     python convergence.py list
     python convergence.py run --group fidelity --only inertial   # the slow ones
     python convergence.py run --group fidelity --skip inertial
-    python convergence.py run --group size
+    python convergence.py run --group size cycles
     python convergence.py table          # -> convergence/convergence.csv, .md, figure
 
 Runs live in ``convergence/runs/<name>/`` (not committed; the summaries and the table
@@ -91,15 +94,21 @@ def runs() -> dict[str, tuple[str, object]]:
     chosen = dataclasses.replace(chosen, self_drag=CHOSEN_DRAG)
     tag = f"drag{CHOSEN_DRAG:g}"
     for L in SIZES:
+        if L == CHOSEN_SIZE:
+            continue  # the first 3 cycles of the 10-cycle runs below are these runs
         for gap in SIZE_GAPS:
             out[f"size_{tag}_L{L:g}_{_gap_name(gap)}"] = ("size", _spec(gap, L, chosen))
-    for L in BULK_SIZES:
-        out[f"size_{tag}_L{L:g}_bulk"] = ("size", _spec(None, L, chosen))
+    cycles = {}
     for gap in (*SIZE_GAPS, None):
         L = CHOSEN_SIZE if gap is not None else min(CHOSEN_SIZE, 12.0)
-        out[f"cycles_{tag}_L{L:g}_{_gap_name(gap)}"] = (
+        cycles[f"cycles_{tag}_L{L:g}_{_gap_name(gap)}"] = (
             "cycles", _spec(gap, L, chosen, cycles=10.0, analysed=1))  # fmt: skip
-    return out
+    bulk = {}
+    for L in BULK_SIZES:
+        if L != min(CHOSEN_SIZE, 12.0):
+            bulk[f"size_{tag}_L{L:g}_bulk"] = ("size", _spec(None, L, chosen))
+    # the 10-cycle runs first: their first 3 cycles are also the chosen size's size runs
+    return {**out, **cycles, **bulk}
 
 
 def _done(name) -> bool:
@@ -108,6 +117,33 @@ def _done(name) -> bool:
         return bool(json.loads(p.read_text()).get("completed"))
     except (OSError, ValueError):
         return False
+
+
+LOCK = "runner.lock"
+
+
+def _lock(name) -> bool:
+    """Claim a run for this process (several runners may share the list); False if taken.
+
+    A lock whose process has died (the session ended) is taken over.
+    """
+    d = RUNS / name
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / LOCK
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                os.kill(int(path.read_text() or 0), 0)
+                return False  # its runner is alive
+            except (ProcessLookupError, ValueError, OSError):
+                path.unlink(missing_ok=True)  # stale: its runner is gone
+                continue
+        with os.fdopen(fd, "w") as fh:
+            fh.write(str(os.getpid()))
+        return True
+    return False
 
 
 def cmd_list(args) -> int:
@@ -129,6 +165,8 @@ def cmd_run(args) -> int:
     ]
     print(f"{len(todo)} runs to do", flush=True)
     for name, spec in todo:
+        if _done(name) or not _lock(name):
+            continue  # finished or taken by another runner meanwhile
         t0 = time.time()
         print(f"{time.strftime('%H:%M:%S')} start {name}", flush=True)
         try:
@@ -136,6 +174,8 @@ def cmd_run(args) -> int:
         except Exception as err:  # noqa: BLE001 (one bad run does not stop the others)
             print(f"  FAILED {name}: {err}", flush=True)
             continue
+        finally:
+            (RUNS / name / LOCK).unlink(missing_ok=True)
         eta = s.get("eta_star", float("nan"))
         print(f"  done {name}: |eta*| {eta:.4g} N {s['n_particles']} steps {s['steps']} "
               f"{time.time() - t0:.0f} s", flush=True)  # fmt: skip

@@ -11,7 +11,8 @@ Reads every finished run under ``convergence/runs/`` and writes, into ``converge
 * ``fidelity.png``, ``size_convergence.png``, ``cycle_convergence.png``.
 
 The structure is analysed over the frames of the analysed cycles (10 frames a cycle).
-For the 10-cycle runs each window is the last cycle of the first 3, 5 and 10 cycles.
+For the 10-cycle runs each window is the last cycle of the first 3, 5 and 10 cycles,
+and their first 3 cycles (last 2 analysed) are the size group's rows at that size.
 """
 
 from __future__ import annotations
@@ -33,27 +34,34 @@ NAME = re.compile(
 
 
 def _structure(path: pathlib.Path, frames: list[int]) -> dict:
-    """Per-frame and pooled xi, layers, stripes and bridges over the given frames."""
-    from hoomd_confsusp.analysis.frames import from_frame, open_trajectory
-    from hoomd_confsusp.analysis.layering import layering_order
-    from hoomd_confsusp.analysis.profiles import density_profile, pool_profiles
-    from hoomd_confsusp.analysis.trajectory import analyze_frame
+    """Per-frame and pooled xi, layers, stripes and bridges over the given frames.
 
-    xi, nb, amp, wl, ang, buck, profs = [], [], [], [], [], [], []
+    Layers for the stripe analysis come from the pooled histogram: a small cell's single
+    frame holds too few spheres for its own peaks to pass the significance test.
+    """
+    from hoomd_confsusp.analysis.bridges import bridges as find_bridges
+    from hoomd_confsusp.analysis.buckling import layer_stripes
+    from hoomd_confsusp.analysis.frames import from_frame, open_trajectory
+    from hoomd_confsusp.analysis.layering import assign_layers, layering_order
+    from hoomd_confsusp.analysis.profiles import density_profile, pool_profiles
+
     with open_trajectory(str(path)) as traj:
-        for i in frames:
-            conf = from_frame(traj[i])
-            fa = analyze_frame(conf)
-            profs.append(density_profile(conf))
-            xi.append(fa.layering.xi)
-            nb.append(fa.bridges.n_bridges)
-            if fa.stripes:
-                best = max(fa.stripes, key=lambda s: s.amplitude)
-                amp.append(best.amplitude)
-                wl.append(best.wavelength)
-                ang.append(best.angle_deg)
-                buck.append(any(s.buckled for s in fa.stripes))
+        confs = [from_frame(traj[i]) for i in frames]
+    profs = [density_profile(c) for c in confs]
+    xi = [layering_order(p).xi for p in profs]
     pooled = layering_order(pool_profiles(profs))
+    nb, amp, wl, ang, buck = [], [], [], [], []
+    for conf in confs:
+        nb.append(find_bridges(conf).n_bridges)
+        if not pooled.n_layers:
+            continue
+        stripes = layer_stripes(conf, labels=assign_layers(conf, layering=pooled))
+        if stripes:
+            best = max(stripes, key=lambda s: s.amplitude)
+            amp.append(best.amplitude)
+            wl.append(best.wavelength)
+            ang.append(best.angle_deg)
+            buck.append(any(s.buckled for s in stripes))
     return {
         "xi_frame": float(np.mean(xi)),
         "xi_pooled": float(pooled.xi),
@@ -67,13 +75,17 @@ def _structure(path: pathlib.Path, frames: list[int]) -> dict:
     }
 
 
-def _windows(summary: dict) -> list[tuple[int, int]]:
-    """(cycles run up to the window's end, cycles analysed) of a run's analysis windows."""
+def _windows(summary: dict, group: str) -> list[tuple[int, int, str]]:
+    """(cycles up to the window's end, cycles analysed, group) of a run's windows.
+
+    A 10-cycle run gives the cycle group's 3-, 5- and 10-cycle windows (last cycle each)
+    and, from its first 3 cycles with the last 2 analysed, the size group's row.
+    """
     p = summary["spec"]["protocol"]
     cycles, analysed = int(round(p["cycles"])), int(p["analysed_cycles"])
-    if cycles >= 10 and analysed == 1:
-        return [(3, 1), (5, 1), (10, 1)]
-    return [(cycles, analysed)]
+    if group == "cycles":
+        return [(3, 2, "size"), (3, 1, "cycles"), (5, 1, "cycles"), (10, 1, "cycles")]
+    return [(cycles, analysed, group)]
 
 
 def rows() -> list[dict]:
@@ -94,9 +106,9 @@ def rows() -> list[dict]:
         spec = ShearCellSpec.from_dict(s["spec"])
         p = spec.protocol
         log = _read_log(d / "log.gsd")
-        for upto, analysed in _windows(s):
+        for upto, analysed, group in _windows(s, m["group"]):
             row = {
-                "run": d.name, "group": m["group"], "model": m["model"], "L": float(m["L"]),
+                "run": d.name, "group": group, "model": m["model"], "L": float(m["L"]),
                 "gap": None if m["gap"] == "bulk" else float(m["gap"][3:]),
                 "N": s["n_particles"], "cycles": upto, "analysed_cycles": analysed,
                 "steps": s["steps"], "cpu_s": round(s["wall_time_s"], 1),
