@@ -81,6 +81,10 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
         replicas: independent initial configurations per state point (the seed does not
             say; 3 gives an error bar from the spread between replicas).
 
+    The integrator is the seed's: velocity Verlet at St = 0.01 with pair forces only
+    (no one-body drag, which the seed does not mention and which doubles the confined
+    pair stress; see projects/confinement/convergence/).
+
     Returns:
         The state points: phi = 0.52 monodisperse over :data:`SEED_GAPS`, phi = 0.38
         and the bidisperse r = 1, 3 suspensions over :data:`SEED_GAPS_COARSE`, each with
@@ -90,7 +94,8 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
     base = ShearCellSpec(
         gap=4.0, phi=0.52, Lx=60.0, Lz=60.0, wall=SEED_WALL,
         protocol=OscillatoryShear(gamma0=1.0, cycles=10, analysed_cycles=1),
-        integrator=Inertial(stokes_number=0.01), frames_per_cycle=10, samples_per_cycle=200,
+        integrator=Inertial(stokes_number=0.01, self_drag=0.0), frames_per_cycle=10,
+        samples_per_cycle=200,
     )  # fmt: skip
     bulk = {"Lx": 20.0, "Lz": 20.0}
     specs = _sweep(base, SEED_GAPS, replicas, bulk)
