@@ -163,6 +163,15 @@ def cmd_run(args) -> int:
         and not any(k in n for k in args.skip)
         and not _done(n)
     ]
+    first = {}  # identical state points share one run (a symlink to the first name)
+    for n, (_, sp) in runs().items():
+        first.setdefault(json.dumps(sp.to_dict(), sort_keys=True), n)
+    for name, spec in todo:
+        alias = first[json.dumps(spec.to_dict(), sort_keys=True)]
+        if alias != name and not (RUNS / name).exists():
+            RUNS.mkdir(parents=True, exist_ok=True)
+            (RUNS / name).symlink_to(alias)
+    todo = [(n, s) for n, s in todo if not (RUNS / n).is_symlink()]
     print(f"{len(todo)} runs to do", flush=True)
     for name, spec in todo:
         if _done(name) or not _lock(name):
