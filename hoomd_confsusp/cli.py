@@ -46,6 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         print(f"confsusp {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"\nconfsusp {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -116,25 +116,40 @@ def _preset_args(args) -> dict:
 
 
 def run(args) -> int:
-    """Run the demo; return 0 if every job completed, 1 if some failed."""
+    """Run the demo; return 0 if every job completed, 1 if some failed or were skipped.
+
+    Ctrl-C stops it promptly (queued jobs cancelled, running ones terminated, all
+    resumable) and returns 130.
+    """
     from hoomd_confsusp.workflow import presets, runner
 
     if args.preset != "reduced" and (args.box or args.cycles or args.gaps):
         raise ValueError("--box, --cycles and --gaps apply to the reduced preset only")
     root = os.path.abspath(args.out)
+    problems = []
     project, jobs = runner.init_study(
         root,
         args.preset,
         stokesian=presets.stokesian_overrides_from_args(args),
+        on_unreadable=problems.append,
         **_preset_args(args),
     )
+    for msg in problems:
+        print(f"confsusp demo: skipping {msg}", file=sys.stderr)
     if args.retry_failed:
         n = runner.clear_errors(jobs)
         print(f"cleared {n} error record(s)", file=sys.stderr)
     procs = args.processes or min(2, os.cpu_count() or 1)
     print(f"confsusp demo: {len(jobs)} jobs in {root} ({procs} at a time)", file=sys.stderr)
-    report = runner.run_study(root, processes=procs, engine=args.engine,
-                              progress=not args.no_progress, jobs=jobs)  # fmt: skip
+    try:
+        report = runner.run_study(root, processes=procs, engine=args.engine,
+                                  progress=not args.no_progress, jobs=jobs)  # fmt: skip
+    except KeyboardInterrupt:
+        print(f"\nconfsusp demo: interrupted; finished work is kept and no job is marked "
+              f"failed: run `confsusp demo --out {args.out}` (same options) again to resume",
+              file=sys.stderr)  # fmt: skip
+        return 130
+    report.problems = problems + report.problems
     with open(os.path.join(root, "demo_report.json"), "w", encoding="utf-8") as fh:
         json.dump(report.to_dict(), fh, indent=2)
     m = report.manifest or {}
@@ -152,9 +167,11 @@ def run(args) -> int:
         print(f"  not drawn: {name} ({why})")
     for msg in report.failed.values():
         print(f"  FAILED {msg}", file=sys.stderr)
+    for msg in report.problems:
+        print(f"  SKIPPED {msg}", file=sys.stderr)
     if m.get("synthetic"):
         print("NOTE: made with the synthetic engine; the numbers are invented", file=sys.stderr)
-    return 1 if report.failed else 0
+    return 1 if report.failed or report.problems else 0
 
 
 def _hydro_lines(root) -> list[str]:

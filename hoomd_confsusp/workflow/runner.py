@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -24,8 +25,16 @@ from hoomd_confsusp.workflow import presets
 FIGURE_DIR = "figures"
 
 
+def _unreadable_statepoint(job_id: str, reason) -> str:
+    """The message for a job whose ``signac_statepoint.json`` cannot be read."""
+    return (
+        f"job {job_id}: signac_statepoint.json cannot be read ({reason}); "
+        "restore it with `python init.py --repair` or remove the job"
+    )
+
+
 def init_study(root: str, preset: str = "reduced", stokesian: dict | None = None,
-               **preset_args):  # fmt: skip
+               on_unreadable=None, **preset_args):  # fmt: skip
     """Create or open the signac project at ``root`` and add a preset's state points.
 
     Args:
@@ -36,15 +45,24 @@ def init_study(root: str, preset: str = "reduced", stokesian: dict | None = None
             ``{"enabled": False}`` or ``{"frames": 1, "brownian": {"n_particles": 30}}``),
             stored in the project document under ``"stokesian"``, where the
             ``brownian`` and ``stokesian`` operations read them.
+        on_unreadable: called with one message per existing job of the preset whose
+            ``signac_statepoint.json`` cannot be read (default: print it to stderr);
+            such a job is left out of the returned jobs, the others are kept.
         **preset_args: passed to the preset (``replicas``, ``L``, ``cycles``, ...).
 
     Returns:
-        ``(project, jobs)``: the project and the jobs of the preset.
+        ``(project, jobs)``: the project and the (readable) jobs of the preset.
 
     Raises:
         ValueError: for an unknown preset or bad preset arguments.
     """
     import signac
+    from signac.errors import JobsCorruptedError
+
+    if on_unreadable is None:
+
+        def on_unreadable(message):
+            print(f"confsusp: skipping {message}", file=sys.stderr)
 
     specs = presets.get_preset(preset, **preset_args)
     sd = presets.stokesian_settings(preset, **(stokesian or {}))
@@ -53,7 +71,13 @@ def init_study(root: str, preset: str = "reduced", stokesian: dict | None = None
         project = signac.get_project(root, search=False)
     except LookupError:
         project = signac.init_project(root)
-    jobs = [project.open_job(s.to_dict()).init() for s in specs]
+    jobs = []
+    for s in specs:
+        job = project.open_job(s.to_dict())
+        try:
+            jobs.append(job.init())
+        except JobsCorruptedError:
+            on_unreadable(_unreadable_statepoint(job.id, "the file is corrupted"))
     try:
         project.doc["stokesian"] = sd.to_dict()
     except Exception:  # noqa: BLE001 (the operations then use the reduced settings)
@@ -87,10 +111,7 @@ def scan_workspace(root: str) -> tuple[list, list[str]]:
             _ = J.statepoint_of(job)
             jobs.append(job)
         except Exception as err:  # noqa: BLE001
-            problems.append(
-                f"job {name}: signac_statepoint.json cannot be read ({err}); "
-                "restore it with `python init.py --repair` or remove the job"
-            )
+            problems.append(_unreadable_statepoint(name, err))
     return jobs, problems
 
 
@@ -155,6 +176,31 @@ def _job_cost(job) -> float:
         return 0.0
 
 
+def _ignore_sigint() -> None:
+    """Worker initializer: ignore Ctrl-C, which the parent handles.
+
+    A terminal sends SIGINT to the whole process group; the parent cancels the queue and
+    terminates the workers (:func:`_stop_pool`).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel the queued jobs and terminate the running workers (after Ctrl-C).
+
+    A terminated job keeps what its operations have written (every product is written
+    atomically and the shear engine checkpoints each frame), so it resumes on the next
+    run.
+    """
+    # the executor has no public way to stop running workers before Python 3.14
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in workers:
+        proc.terminate()
+    for proc in workers:
+        proc.join(timeout=10)
+
+
 def _worker(path: str, engine: str | None) -> tuple[str, bool, list[str]]:
     import signac
 
@@ -204,6 +250,11 @@ def run_study(
 
     Returns:
         A :class:`StudyReport`.
+
+    Raises:
+        KeyboardInterrupt: after Ctrl-C, once the queued jobs are cancelled and the
+            running workers terminated; no error record is written, so every job
+            resumes on the next call.
     """
     import signac
     from tqdm.auto import tqdm
@@ -226,16 +277,35 @@ def run_study(
             report.skipped.append(j.id)
     bar = tqdm(total=len(todo), desc="jobs", unit="job", disable=not progress or not todo,
                position=0)  # fmt: skip
-    if processes <= 1 or len(todo) <= 1:
-        for job in todo:
-            bar.set_postfix_str(J.describe(job)[4:40])
-            ok = ops.run_job(job, progress=progress, engine=engine)
-            _tally(report, job, ok)
-            bar.update()
-    else:
-        if callable(engine):
-            raise ValueError("with processes > 1 give the engine as 'module:function'")
-        with ProcessPoolExecutor(max_workers=processes) as pool:
+    try:
+        if processes <= 1 or len(todo) <= 1:
+            for job in todo:
+                bar.set_postfix_str(J.describe(job)[4:40])
+                ok = ops.run_job(job, progress=progress, engine=engine)
+                _tally(report, job, ok)
+                bar.update()
+        else:
+            if callable(engine):
+                raise ValueError("with processes > 1 give the engine as 'module:function'")
+            _run_pool(todo, processes, engine, report, bar)
+    finally:
+        bar.close()
+    if figures:
+        project = signac.get_project(root, search=False)
+        out = figure_dir(project)
+        if figures_up_to_date(jobs, out):
+            with open(os.path.join(out, "manifest.json"), encoding="utf-8") as fh:
+                report.manifest = json.load(fh)
+        else:
+            report.manifest = make_figures(jobs, out, warn=log)
+    report.wall_time_s = time.perf_counter() - t0
+    return report
+
+
+def _run_pool(todo, processes, engine, report, bar) -> None:
+    """Run the jobs ``todo`` in ``processes`` worker processes; stop them on Ctrl-C."""
+    with ProcessPoolExecutor(max_workers=processes, initializer=_ignore_sigint) as pool:
+        try:
             futs = {pool.submit(_worker, j.path, engine): j for j in todo}
             for fut in as_completed(futs):
                 job = futs[fut]
@@ -247,17 +317,10 @@ def run_study(
                 _tally(report, job, ok)
                 bar.set_postfix_str(J.describe(job)[4:40])
                 bar.update()
-    bar.close()
-    if figures:
-        project = signac.get_project(root, search=False)
-        out = figure_dir(project)
-        if figures_up_to_date(jobs, out):
-            with open(os.path.join(out, "manifest.json"), encoding="utf-8") as fh:
-                report.manifest = json.load(fh)
-        else:
-            report.manifest = make_figures(jobs, out, warn=log)
-    report.wall_time_s = time.perf_counter() - t0
-    return report
+        except KeyboardInterrupt:
+            # without this the executor's exit would wait for every queued job
+            _stop_pool(pool)
+            raise
 
 
 def _tally(report, job, ok):

@@ -133,3 +133,23 @@ def test_corrupted_state_point_is_named_and_repaired(study):
     assert json.loads(sp_file.read_text()) == victim.sp()
     readable, problems = runner.scan_workspace(str(root))
     assert not problems
+
+
+def test_demo_skips_a_job_with_a_corrupted_state_point(tmp_path, capsys):
+    # issue 15, bug 3: init_study (and so confsusp demo) raised JobsCorruptedError
+    args = dict(L=6.0, cycles=1, gaps=(2.0,))
+    _, jobs = runner.init_study(str(tmp_path), "reduced", **args)
+    victim = jobs[0]
+    Path(victim.fn("signac_statepoint.json")).write_text("{oops")
+    rc = cli.main(["demo", "--out", str(tmp_path), "--engine", SYNTH, "--box", "6",
+                   "--cycles", "1", "--gaps", "2", "--no-stokesian", "--no-progress"])  # fmt: skip
+    assert rc == 1  # not every job ran
+    err = capsys.readouterr().err
+    assert f"skipping job {victim.id}" in err and "SKIPPED" in err
+    report = json.loads((tmp_path / "demo_report.json").read_text())
+    assert len(report["completed"]) == len(jobs) - 1 and not report["failed"]
+    assert victim.id in report["problems"][0]
+    seen = []
+    _, again = runner.init_study(str(tmp_path), "reduced", on_unreadable=seen.append, **args)
+    assert len(again) == len(jobs) - 1 and victim.id not in {j.id for j in again}
+    assert len(seen) == 1 and victim.id in seen[0] and "init.py --repair" in seen[0]

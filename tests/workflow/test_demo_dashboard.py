@@ -1,11 +1,19 @@
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from hoomd_confsusp import cli
+from hoomd_confsusp.workflow import jobs as J
+from hoomd_confsusp.workflow import runner
 
 SYNTH = "hoomd_confsusp.workflow.synthetic:run_shear"
+HERE = Path(__file__).resolve().parent
 
 
 def demo(tmp_path, *extra):
@@ -93,3 +101,48 @@ def test_dashboard_builds(tmp_path):
     job = next(iter(dash.project))
     assert "phi" in dash.job_title(job)
     assert isinstance(dash.job_sorter(job), tuple)
+
+
+def test_ctrl_c_stops_the_demo_promptly_and_every_job_resumes(tmp_path, monkeypatch):
+    # issue 15, bug 4: Ctrl-C (SIGINT to the whole process group, as a terminal sends it)
+    # cancels the queued jobs, terminates the running ones, says how to resume, exits 130
+    root = tmp_path / "demo"
+    path = os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")])
+    env = dict(os.environ, SLOW_ENGINE_SECONDS="60", PYTHONPATH=path)
+    cmd = [sys.executable, "-m", "hoomd_confsusp.cli", "demo", "--out", str(root),
+           "--engine", "slow_engine:run_shear", "--box", "6", "--gaps", "2", "3",
+           "--no-progress", "--no-stokesian", "-j", "2"]  # fmt: skip
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)  # fmt: skip
+    started = lambda: sorted(root.glob("workspace/*/slow_engine_started"))  # noqa: E731
+    deadline = time.monotonic() + 120
+    while len(started()) < 2:  # both workers are inside a shear
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the shears did not start"
+        time.sleep(0.1)
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail("confsusp demo still ran 30 s after Ctrl-C")
+    assert proc.returncode == 130, err
+    assert time.monotonic() - t0 < 15
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    assert "again to resume" in err
+    interrupted = started()
+    assert len(interrupted) == 2  # the queued jobs did not start
+    for marker in interrupted:  # the running workers are gone
+        with pytest.raises(ProcessLookupError):
+            os.kill(int(marker.read_text()), 0)
+    jobs, problems = runner.scan_workspace(str(root))
+    assert not problems and not any(J.failed(j) for j in jobs)
+    # the interrupted jobs resume and complete
+    monkeypatch.syspath_prepend(str(HERE))
+    monkeypatch.setenv("SLOW_ENGINE_SECONDS", "0")
+    mine = [j for j in jobs if Path(j.fn("slow_engine_started")).exists()]
+    report = runner.run_study(str(root), jobs=mine, engine="slow_engine:run_shear",
+                              progress=False, figures=False)  # fmt: skip
+    assert sorted(report.completed) == sorted(j.id for j in mine) and not report.failed
