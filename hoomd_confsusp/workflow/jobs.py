@@ -213,7 +213,12 @@ def set_document(job, key: str, value: dict, operation: str) -> None:
 
 
 def record_error(job, operation: str, err: BaseException) -> dict:
-    """Write ``confsusp_error.json`` for a failed operation and return the record."""
+    """Add a failed operation to ``confsusp_error.json``; return this failure's record.
+
+    The file keeps every failure of the job (until :func:`clear_error`) under
+    ``"failures"``, oldest first; its top-level ``operation``, ``message``, ``type`` and
+    ``time`` are those of the first failure, usually the cause of the others.
+    """
     message = (
         str(err)
         if isinstance(err, JobError)
@@ -227,11 +232,24 @@ def record_error(job, operation: str, err: BaseException) -> dict:
     }
     if not isinstance(err, JobError):
         rec["traceback"] = traceback.format_exception(type(err), err, err.__traceback__)
+    earlier = read_error(job)
+    failures = [*error_failures(earlier), rec] if earlier else [rec]
+    first = {k: v for k, v in failures[0].items() if k != "failures"}
     try:
-        write_json(job, ERROR_FILE, rec)
+        write_json(job, ERROR_FILE, {**first, "failures": failures})
     except OSError:  # the directory itself is broken; the message is still returned
         pass
     return rec
+
+
+def error_failures(rec: dict | None) -> list[dict]:
+    """Every failure of an error record (:func:`read_error`), oldest first."""
+    if not rec:
+        return []
+    failures = rec.get("failures")
+    if isinstance(failures, list) and failures:
+        return [f for f in failures if isinstance(f, dict)]
+    return [{k: v for k, v in rec.items() if k != "failures"}]
 
 
 def read_error(job) -> dict | None:

@@ -11,7 +11,8 @@ Stokesian-dynamics viscosity of Brownian frames) are thin wrappers of
 :mod:`hoomd_confsusp.workflow.operations`; pre and post conditions are files in the
 job directories (see :mod:`hoomd_confsusp.workflow.jobs`), so ``run`` resumes after an
 interruption and skips finished work. A failed operation writes ``confsusp_error.json`` and is
-reported by job; the other jobs go on (``python init.py --clear-errors`` to retry).
+reported by job; the other jobs go on (``python init.py --clear-errors`` to retry), and
+``run`` then names every failure and exits with status 1.
 ``figures`` aggregates all jobs once every job is complete or failed.
 
 The project is this folder unless ``CONFSUSP_PROJECT`` names another (for
@@ -180,7 +181,37 @@ def _check_workspace(root):
         sys.exit(2)
 
 
+def _subcommand(argv):
+    """The flow subcommand of a command line (``run``, ``status``, ...), or None."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def _failed_jobs_status(root):
+    """Name every failure of the project's jobs on stderr; return 1 if any, else 0."""
+    jobs, _ = runner.scan_workspace(root)
+    records = [J.read_error(j) for j in jobs if J.failed(j)]
+    if not records:
+        return 0
+    print(f"project.py: {len(records)} job(s) failed:", file=sys.stderr)
+    for rec in records:
+        for failure in J.error_failures(rec):
+            print(f"  FAILED {failure.get('message', '?')}", file=sys.stderr)
+    print("project.py: fix the cause, then `python init.py --clear-errors` and run again",
+          file=sys.stderr)  # fmt: skip
+    return 1
+
+
 if __name__ == "__main__":
     root = os.environ.get("CONFSUSP_PROJECT", HERE)
     _check_workspace(root)
-    Confinement.get_project(root, search=False).main()
+    try:
+        project = Confinement.get_project(root, search=False)
+    except LookupError:
+        print(f"project.py: no signac project in {root}: run `python init.py` first "
+              "(or set CONFSUSP_PROJECT to an existing project)", file=sys.stderr)  # fmt: skip
+        sys.exit(2)
+    project.main()
+    # the operations record failures instead of raising (the other jobs go on): the
+    # exit status says whether any job failed
+    if _subcommand(sys.argv[1:]) == "run" and "--pretend" not in sys.argv:
+        sys.exit(_failed_jobs_status(root))

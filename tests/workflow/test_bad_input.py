@@ -153,3 +153,18 @@ def test_demo_skips_a_job_with_a_corrupted_state_point(tmp_path, capsys):
     _, again = runner.init_study(str(tmp_path), "reduced", on_unreadable=seen.append, **args)
     assert len(again) == len(jobs) - 1 and victim.id not in {j.id for j in again}
     assert len(seen) == 1 and victim.id in seen[0] and "init.py --repair" in seen[0]
+
+
+def test_error_record_keeps_every_failure(study):
+    # issue 15, bug 7: a second failure (e.g. two operations of one flow pass) used to
+    # overwrite the first
+    _, jobs = study
+    job = jobs[0]
+    J.record_error(job, "rheology", ValueError("first"))
+    J.record_error(job, "structure", RuntimeError("second"))
+    rec = J.read_error(job)
+    assert rec["operation"] == "rheology" and "first" in rec["message"]  # the first: the cause
+    failures = J.error_failures(rec)
+    assert [f["operation"] for f in failures] == ["rheology", "structure"]
+    assert "second" in failures[1]["message"]
+    assert J.clear_error(job) and J.read_error(job) is None

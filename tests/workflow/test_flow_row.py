@@ -83,11 +83,22 @@ def test_flow_goes_on_after_a_bad_job_and_labels_it(env):
         text=True,
         cwd=outside(env),
     ).stdout.strip()
-    r = run(["project.py", "run"], env)
+    r = run(["project.py", "run"], env, check=False)
+    # issue 15, bug 7: the other jobs finish, and the exit status says that one failed
+    assert r.returncode == 1, r.stderr
     assert f"job {bad}" in r.stderr and "impossible state point" in r.stderr
+    assert "project.py: 1 job(s) failed" in r.stderr and "--clear-errors" in r.stderr
     st = run(["project.py", "status"], env)
     assert "failed in build" in st.stdout
     assert (Path(env["CONFSUSP_PROJECT"]) / "figures" / "viscosity_vs_gap.png").is_file()
+
+
+def test_project_py_before_init_says_what_to_do(env):
+    # no project yet (issue 15): a one-line hint, not a LookupError traceback
+    for args in (["project.py", "--help"], ["project.py", "status"]):
+        r = run(args, env, check=False)
+        assert r.returncode == 2
+        assert "run `python init.py` first" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_submit_pretend_renders_the_slurm_template(env, tmp_path):
