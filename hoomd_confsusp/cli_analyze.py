@@ -5,7 +5,14 @@ the chosen frames, the options used) and PNG figures into ``--out``:
 ``profile.png`` (height histogram), ``layers.png`` (layer maps coloured by
 out-of-plane displacement), ``bridges.png`` (x-y projection of the spanning
 contact clusters), ``rdf.png`` and, for several frames, ``series.png``. The
-figures show the last selected frame.
+figures show the last selected frame; with several frames ``profile.png`` shows the
+histogram pooled over them.
+
+xi: with several frames, the peaks are found in the height histogram pooled over them
+(single frames of a small cell hold too few spheres for significant peaks, so their own
+xi is 0); every frame's layers, psi_4/psi_6, stripes and regime label come from those
+peaks. The printed line and ``structure.json["layering"]`` give that xi, its source, and
+the per-frame mean beside it.
 """
 
 from __future__ import annotations
@@ -98,8 +105,12 @@ def run(args) -> int:
 
         last = result.last
         conf = read_frame(args.trajectory, result.frames[-1])
+        pooled = result.pooled
+        note = f"pooled over {len(result.frames)} frames" if len(result.frames) > 1 else None
         written.append(
-            figures.plot_profile(last.profile, last.layering, os.path.join(args.out, "profile.png"))
+            figures.plot_profile(
+                pooled.profile, pooled, os.path.join(args.out, "profile.png"), note=note
+            )
         )
         written.append(
             figures.plot_layer_maps(
@@ -118,15 +129,32 @@ def run(args) -> int:
         if len(result.frames) > 1:
             written.append(
                 figures.plot_series(
-                    result.series, result.frames, os.path.join(args.out, "series.png")
+                    result.series,
+                    result.frames,
+                    os.path.join(args.out, "series.png"),
+                    xi_pooled=pooled.xi,
                 )
             )
     av = result.averages()
+    lay = result.layering_summary()
+    if lay["n_frames"] > 1:
+        xi_text = (
+            f"xi = {lay['xi']:.3f} ({lay['n_layers']} layers; {lay['source']}; per-frame "
+            f"mean {lay['xi_frame_mean']:.3f})"
+        )
+    else:
+        xi_text = f"xi = {lay['xi']:.3f} ({lay['n_layers']} layers; single frame)"
     print(
-        f"analysed {len(result.frames)} frames: xi = {av['xi']['mean']:.3f}, "
+        f"analysed {len(result.frames)} frames: {xi_text}, "
         f"bridges = {av['n_bridges']['mean']:.2f}, regime = {av['regime']}",
         file=sys.stdout,
     )
+    if lay["n_layers"] == 0 and lay["n_frames"] < 10:
+        print(
+            "note: no significant layer peaks; a small cell needs the histogram of several "
+            "frames (e.g. --frames last:10) for the 5-sigma peak test",
+            file=sys.stdout,
+        )
     for w in written:
         print(f"wrote {w}")
     return 0

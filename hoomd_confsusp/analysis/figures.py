@@ -29,8 +29,18 @@ def _plt():
     return plt
 
 
-def plot_profile(profile, layering, path) -> str:
-    """Height histogram across the gap, with peaks marked."""
+def plot_profile(profile, layering, path, note: str | None = None) -> str:
+    """Height histogram across the gap, with peaks marked.
+
+    Args:
+        profile: the :class:`~hoomd_confsusp.analysis.profiles.DensityProfile`.
+        layering: its :class:`~hoomd_confsusp.analysis.layering.LayeringResult`.
+        path: the PNG to write.
+        note: added to the title after xi (e.g. "pooled over 10 frames").
+
+    Returns:
+        ``path``.
+    """
     plt = _plt()
     d = profile.reference_diameter
     fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -51,7 +61,8 @@ def plot_profile(profile, layering, path) -> str:
         )
     ax.set_xlabel("height above bottom wall  y / d")
     ax.set_ylabel(f"count per bin (bin {profile.bin_width / d:.4f} d)")
-    ax.set_title(f"H/d = {profile.gap / d:.3g},  xi = {layering.xi:.3f}")
+    title = f"H/d = {profile.gap / d:.3g},  xi = {layering.xi:.3f}"
+    ax.set_title(title if note is None else f"{title} ({note})")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -144,11 +155,14 @@ def plot_bridges(conf, bridge_result, path) -> str:
     return os.fspath(path)
 
 
-def plot_series(series, frames, path) -> str:
-    """Xi and the number of bridges against frame index."""
+def plot_series(series, frames, path, xi_pooled: float | None = None) -> str:
+    """Xi (per frame, and pooled over the frames if given) and bridges against frame."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 3))
-    ax.plot(frames, series["xi"], "o-", ms=3, label="xi")
+    ax.plot(frames, series["xi"], "o-", ms=3, label="xi per frame")
+    if xi_pooled is not None:
+        ax.axhline(xi_pooled, color="k", ls=":", lw=1.2, label=f"xi pooled = {xi_pooled:.3f}")
+        ax.legend(fontsize=8, loc="upper left")
     ax.set_xlabel("frame")
     ax.set_ylabel("xi")
     ax2 = ax.twinx()

@@ -8,6 +8,15 @@ a GSD file (with a tqdm progress bar) and averages: scalar time series
 chosen frames, and the mean density profile and g(r) curves (frames whose
 binning differs, e.g. because the gap changed, are excluded from the curve
 averages with a warning).
+
+Layers of several frames: a small cell holds too few spheres per frame for the peaks of
+one frame's height histogram to pass the significance test, so its own xi is 0 and it
+has no layers. :func:`analyze_trajectory` therefore finds the peaks once, in the
+histogram pooled over the chosen frames (as the seed accumulates its histograms), and
+assigns every frame's layers, and so its psi_4/psi_6, stripes and regime label, from
+those pooled peaks. Each frame still reports its own xi (``xi``); the trajectory's
+``layering`` record gives the xi it uses (pooled over the frames, or the frame's own for
+a single frame) beside the per-frame mean.
 """
 
 from __future__ import annotations
@@ -82,9 +91,19 @@ class FrameAnalysis:
     bridges: BridgeResult
     rdf: RDFResult | None
     regime: str
+    layers_from: LayeringResult | None = None
+
+    @property
+    def layer_layering(self) -> LayeringResult:
+        """The peaks the layers and the regime come from (pooled, or the frame's own)."""
+        return self.layering if self.layers_from is None else self.layers_from
 
     def summary(self) -> dict:
-        """Scalars and per-layer records of the frame (JSON-ready)."""
+        """Scalars and per-layer records of the frame (JSON-ready).
+
+        ``xi`` and ``n_layers`` are the frame's own; ``layers_xi`` and
+        ``layers_n_layers`` those of the peaks its layers were assigned from.
+        """
         return {
             "step": self.step,
             "gap": self.gap,
@@ -94,6 +113,9 @@ class FrameAnalysis:
             "wall_source": self.wall_source,
             "xi": self.layering.xi,
             "n_layers": self.layering.n_layers,
+            "layers_xi": self.layer_layering.xi,
+            "layers_n_layers": self.layer_layering.n_layers,
+            "layers_from": "frame" if self.layers_from is None else "pooled",
             "layering": self.layering.to_dict(),
             "layers": [o.to_dict() for o in self.layer_order],
             "stripes": [s.to_dict() for s in self.stripes],
@@ -104,8 +126,18 @@ class FrameAnalysis:
         }
 
 
+def _layering(profile: DensityProfile, o: AnalysisOptions) -> LayeringResult:
+    return layering_order(
+        profile, min_separation=o.min_separation, n_sigma=o.n_sigma, half_width=o.half_width
+    )
+
+
 def analyze_frame(
-    system, options: AnalysisOptions | None = None, keep_maps: bool = False, **overrides
+    system,
+    options: AnalysisOptions | None = None,
+    keep_maps: bool = False,
+    layers_from: LayeringResult | None = None,
+    **overrides,
 ) -> FrameAnalysis:
     """Run every structure analysis on one frame.
 
@@ -113,6 +145,9 @@ def analyze_frame(
         system: a GSD frame, configuration or arrays.
         options: analysis parameters (defaults if None).
         keep_maps: keep the S_u grids of the stripe analysis (for figures).
+        layers_from: peaks to assign the layers from and to label the regime with
+            (e.g. those of the histogram pooled over several frames); default the
+            frame's own. The frame's own xi is computed and reported either way.
         **overrides: passed to ``as_configuration``.
 
     Returns:
@@ -121,10 +156,9 @@ def analyze_frame(
     o = options or AnalysisOptions()
     conf = as_configuration(system, **overrides)
     prof = density_profile(conf, bin_width=o.bin_width)
-    lay = layering_order(
-        prof, min_separation=o.min_separation, n_sigma=o.n_sigma, half_width=o.half_width
-    )
-    labels = assign_layers(conf, layering=lay)
+    lay = _layering(prof, o)
+    used = lay if layers_from is None else layers_from
+    labels = assign_layers(conf, layering=used)
     order = layer_bond_order(conf, labels=labels)
     stripes = layer_stripes(conf, labels=labels, lambda_min=o.lambda_min, keep_maps=keep_maps)
     br = find_bridges(conf, tolerance=o.contact_tolerance)
@@ -134,7 +168,7 @@ def analyze_frame(
         else None
     )
     label = regime.classify_regime(
-        lay.xi, br.n_bridges, any(s.buckled for s in stripes), o.thresholds
+        used.xi, br.n_bridges, any(s.buckled for s in stripes), o.thresholds
     )
     return FrameAnalysis(
         step=conf.step,
@@ -150,6 +184,7 @@ def analyze_frame(
         bridges=br,
         rdf=g,
         regime=label,
+        layers_from=layers_from,
     )
 
 
@@ -211,6 +246,8 @@ class TrajectoryAnalysis:
         mean_profile: mean density profile (``centers`` and per-species ``density``).
         mean_rdf: mean g(r) curves (or None).
         last: the :class:`FrameAnalysis` of the last frame analysed (for figures).
+        pooled: layering of the height histogram pooled over the frames, from which
+            every frame's layers (and regime) were assigned; for one frame, its own.
     """
 
     frames: list
@@ -219,6 +256,28 @@ class TrajectoryAnalysis:
     mean_profile: dict
     mean_rdf: dict | None
     last: FrameAnalysis
+    pooled: LayeringResult | None = None
+
+    def layering_summary(self) -> dict:
+        """The xi to quote, where it comes from, and the per-frame values beside it.
+
+        ``xi`` and ``n_layers`` are those of the histogram pooled over the frames (the
+        frame's own for a single frame): the meaningful value when single frames hold
+        too few spheres for significant peaks. ``xi_frame_mean`` and ``xi_frame_std``
+        are the per-frame values (0 in small cells).
+        """
+        xi_frames = np.asarray(self.series["xi"], dtype=float)
+        n = len(self.frames)
+        pooled = self.pooled if self.pooled is not None else self.last.layering
+        return {
+            "xi": pooled.xi,
+            "n_layers": pooled.n_layers,
+            "peak_heights": pooled.peak_heights.tolist(),
+            "source": f"histogram pooled over {n} frames" if n > 1 else "single frame",
+            "n_frames": n,
+            "xi_frame_mean": float(np.mean(xi_frames)),
+            "xi_frame_std": float(np.std(xi_frames)),
+        }
 
     def averages(self) -> dict:
         """Mean and standard deviation of every scalar series, and regime counts."""
@@ -240,6 +299,7 @@ class TrajectoryAnalysis:
         """JSON-ready dictionary."""
         return {
             "frames": self.frames,
+            "layering": self.layering_summary(),
             "averages": self.averages(),
             "series": {
                 k: [x if isinstance(x, str) else (None if x is None else float(x)) for x in v]
@@ -290,23 +350,31 @@ def analyze_trajectory(
         seq = list(source)
         if not seq:
             raise ValueError("no frames to analyse; give a non-empty trajectory")
+    o = options or AnalysisOptions()
+
+    def read(i):
+        try:
+            item = seq[i]
+        except Exception as err:
+            raise ValueError(
+                f"frame {i} cannot be read ({err}); the file may be "
+                "truncated, select earlier frames"
+            ) from err
+        if hasattr(item, "particles"):
+            return from_frame(item, **overrides)
+        return as_configuration(item, **overrides)
+
     try:
         idx = select_frames(frames, len(seq))
+        # the peaks of the pooled histogram give every frame its layers (module doc)
+        pooled = None
+        if len(idx) > 1:
+            pooled = _layering(
+                pool_profiles([density_profile(read(i), bin_width=o.bin_width) for i in idx]), o
+            )
         results = []
         for i in tqdm(idx, desc="analyze", unit="frame", disable=not progress):
-            try:
-                item = seq[i]
-            except Exception as err:
-                raise ValueError(
-                    f"frame {i} cannot be read ({err}); the file may be "
-                    "truncated, select earlier frames"
-                ) from err
-            conf = (
-                from_frame(item, **overrides)
-                if hasattr(item, "particles")
-                else as_configuration(item, **overrides)
-            )
-            fa = analyze_frame(conf, options, keep_maps=(i == idx[-1]))
+            fa = analyze_frame(read(i), o, keep_maps=(i == idx[-1]), layers_from=pooled)
             results.append((i, fa))
     finally:
         if traj is not None:
@@ -351,7 +419,8 @@ def analyze_trajectory(
             "g_interlayer": _nan_none(gi),
         }
     # xi of the histogram pooled over the frames (significant where single frames are not)
-    pooled = layering_order(pool_profiles([fa.profile for _, fa in results]))
+    if pooled is None:
+        pooled = results[-1][1].layering
     mean_prof["xi_pooled"] = pooled.xi
     mean_prof["n_layers_pooled"] = pooled.n_layers
     return TrajectoryAnalysis(
@@ -361,6 +430,7 @@ def analyze_trajectory(
         mean_profile=mean_prof,
         mean_rdf=mean_rdf,
         last=results[-1][1],
+        pooled=pooled,
     )
 
 

@@ -350,7 +350,9 @@ def structure_unguarded(job, progress: bool = False, figure: bool = True) -> dic
         try:
             from hoomd_confsusp.analysis.figures import plot_profile
 
-            plot_profile(ta.last.profile, ta.last.layering, J.fn(job, J.PROFILE_FIGURE))
+            # the histogram pooled over the frames, whose peaks give the layers and xi
+            note = f"pooled over {len(ta.frames)} frames" if len(ta.frames) > 1 else None
+            plot_profile(ta.pooled.profile, ta.pooled, J.fn(job, J.PROFILE_FIGURE), note=note)
         except Exception as err:  # noqa: BLE001 (a figure never fails the analysis)
             rec["figure_error"] = str(err)
     J.write_json(job, J.STRUCTURE_FILE, rec)

@@ -1,6 +1,7 @@
 import argparse
 import json
 
+import numpy as np
 import pytest
 
 from hoomd_confsusp import cli_analyze
@@ -28,6 +29,33 @@ def test_cli_writes_json_and_figures(tmp_path, capsys):
     for name in ("profile.png", "layers.png", "bridges.png", "rdf.png", "series.png"):
         assert (out / name).stat().st_size > 0
     assert "regime = buckled" in capsys.readouterr().out
+
+
+def test_cli_quotes_the_pooled_xi_of_small_frames(tmp_path, capsys):
+    # issue 15, bug 6: 30 spheres in two layers per frame are too few for one frame's
+    # peak test (its xi is 0); the CLI prints, plots and labels by the pooled xi
+    from hoomd_confsusp.analysis.frames import from_arrays
+
+    rng = np.random.default_rng(3)
+    confs = []
+    for _ in range(8):
+        y = np.concatenate([np.full(15, -1.0), np.full(15, 1.0)]) + rng.normal(0, 0.02, 30)
+        pos = np.column_stack([rng.uniform(-6, 6, 30), y, rng.uniform(-6, 6, 30)])
+        confs.append(from_arrays(pos, (12.0, 4.0, 12.0), diameters=2.0,
+                                 wall_bottom_y=-2.0, wall_top_y=2.0))  # fmt: skip
+    path = tmp_path / "t.gsd"
+    synthetic.write_trajectory(path, confs)
+    out = tmp_path / "out"
+    args = parse(["analyze", str(path), "--out", str(out), "--no-progress", "--no-rdf"])
+    assert args.func(args) == 0
+    printed = capsys.readouterr().out
+    assert "(2 layers; histogram pooled over 8 frames; per-frame mean 0.000)" in printed
+    assert "regime = layered" in printed
+    doc = json.loads((out / "structure.json").read_text())
+    assert doc["layering"]["xi"] > 0.9 and doc["layering"]["n_layers"] == 2
+    assert doc["averages"]["xi"]["mean"] == 0.0  # the per-frame values are kept
+    assert doc["averages"]["regime"] == "layered"
+    assert len(doc["per_frame"][-1]["layers"]) == 2
 
 
 def test_cli_json_only_and_frame_selection(tmp_path):

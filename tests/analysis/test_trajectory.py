@@ -85,3 +85,17 @@ def test_pooled_xi_finds_layers_that_single_small_frames_cannot():
     ta = analyze_trajectory(frames, progress=False)
     assert ta.mean_profile["xi_pooled"] == pytest.approx(pooled.xi)
     assert ta.mean_profile["n_layers_pooled"] == 2
+    # issue 15, bug 6: the trajectory quotes the pooled xi and says so; every frame's
+    # layers (psi, stripes) and regime come from the pooled peaks, its own xi stays 0
+    lay = ta.layering_summary()
+    assert lay["xi"] == pytest.approx(pooled.xi) and lay["n_layers"] == 2
+    assert lay["source"] == "histogram pooled over 8 frames" and lay["xi_frame_mean"] == 0.0
+    assert ta.to_dict()["layering"] == lay
+    for s in ta.per_frame:
+        assert s["xi"] == 0.0 and s["layers_from"] == "pooled"
+        assert s["layers_xi"] == pytest.approx(pooled.xi) and len(s["layers"]) == 2
+        assert s["regime"] != "disordered"  # layered, or bridged where spheres touch
+    assert ta.averages()["regime"] == "layered"
+    # one frame: its own peaks, nothing pooled
+    one = analyze_trajectory(frames[:1], progress=False).layering_summary()
+    assert one["source"] == "single frame" and one["xi"] == 0.0
