@@ -5,6 +5,7 @@
     python project.py run               # run everything eligible, idempotently
     python project.py run -o shear -j <job id>
     SIGNAC_FLOW_ENVIRONMENT=DefaultSlurmEnvironment python project.py submit --pretend
+    SIGNAC_FLOW_ENVIRONMENT=SlurmPreview python project.py submit --pretend   # no SLURM here
 
 Operations (build, relax, shear, rheology, structure; brownian -> stokesian for the
 Stokesian-dynamics viscosity of Brownian frames) are thin wrappers of
@@ -23,6 +24,9 @@ import os
 import sys
 
 from flow import FlowProject, aggregator
+from flow.environment import DefaultSlurmEnvironment
+from flow.errors import NoSchedulerError, SubmitError
+from flow.scheduling.slurm import SlurmScheduler
 
 from hoomd_confsusp.workflow import jobs as J
 from hoomd_confsusp.workflow import operations as ops
@@ -33,6 +37,42 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 #: Wall time (hours) of a shear job per 1000 spheres and cycle, measured with the
 #: embedded engine's overdamped integrator; scale for your machine.
 SHEAR_HOURS_PER_KSPHERE_CYCLE = float(os.environ.get("CONFSUSP_HOURS_PER_KSPHERE_CYCLE", 0.5))
+
+
+class _PreviewScheduler(SlurmScheduler):
+    """SLURM without a queue: nothing to query, and submit only prints (``--pretend``)."""
+
+    def jobs(self):
+        """No cluster jobs (there is no ``squeue`` to ask)."""
+        return iter(())
+
+    def submit(self, script, *, pretend=False, **kwargs):
+        """Print the job script; refuse a real submission."""
+        if not pretend:
+            raise SubmitError(
+                "SlurmPreview only prints job scripts: add --pretend, or submit on the cluster"
+            )
+        return super().submit(script, pretend=True, **kwargs)
+
+    @classmethod
+    def is_present(cls):
+        """Never detected: chosen with ``SIGNAC_FLOW_ENVIRONMENT=SlurmPreview`` only."""
+        return False
+
+
+class SlurmPreview(DefaultSlurmEnvironment):
+    """This project's SLURM job scripts on a machine without SLURM (``submit --pretend``)."""
+
+    scheduler_type = _PreviewScheduler
+
+
+NO_SCHEDULER_HELP = (
+    "project.py: submit needs a scheduler, and this machine has none that flow can use "
+    "(SLURM: sbatch and squeue). Here, run the operations with `python project.py run` "
+    "(e.g. `python project.py run -o build relax`); to print the SLURM job scripts "
+    "without SLURM: `SIGNAC_FLOW_ENVIRONMENT=SlurmPreview python project.py submit "
+    "--pretend -o shear`"
+)
 
 
 class Confinement(FlowProject):
@@ -210,7 +250,19 @@ if __name__ == "__main__":
         print(f"project.py: no signac project in {root}: run `python init.py` first "
               "(or set CONFSUSP_PROJECT to an existing project)", file=sys.stderr)  # fmt: skip
         sys.exit(2)
-    project.main()
+    try:
+        project.main()
+    except NoSchedulerError:
+        print(NO_SCHEDULER_HELP, file=sys.stderr)
+        sys.exit(1)
+    except SubmitError as err:
+        print(f"project.py: {err}", file=sys.stderr)
+        sys.exit(1)
+    except RuntimeError as err:
+        if "SLURM not available" not in str(err):  # squeue missing (DefaultSlurmEnvironment)
+            raise
+        print(NO_SCHEDULER_HELP, file=sys.stderr)
+        sys.exit(1)
     # the operations record failures instead of raising (the other jobs go on): the
     # exit status says whether any job failed
     if _subcommand(sys.argv[1:]) == "run" and "--pretend" not in sys.argv:

@@ -1,6 +1,7 @@
 """signac-flow project.py (status, run, submit --pretend with SLURM) and the row entry point."""
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -122,6 +123,21 @@ def test_submit_pretend_renders_the_slurm_template(env, tmp_path):
     assert "export OMP_NUM_THREADS=1" in out
     assert f"export CONFSUSP_PROJECT={env['CONFSUSP_PROJECT']}" in out
     assert "project.py run -o shear -j" in out
+
+
+@pytest.mark.skipif(shutil.which("sbatch") is not None, reason="a SLURM machine")
+def test_submit_on_a_workstation_says_what_works(env):
+    # issue 15: NoSchedulerError was a traceback; it now names the commands that work
+    small_init(env)
+    for extra in ({}, {"SIGNAC_FLOW_ENVIRONMENT": "DefaultSlurmEnvironment"}):
+        r = run(["project.py", "submit", "-o", "build"], dict(env, **extra), check=False)
+        assert r.returncode == 1 and "Traceback" not in r.stderr, r.stderr
+        assert "python project.py run" in r.stderr and "SlurmPreview" in r.stderr
+    preview = dict(env, SIGNAC_FLOW_ENVIRONMENT="SlurmPreview")
+    r = run(["project.py", "submit", "--pretend", "-o", "build", "-n", "1"], preview)
+    assert "#SBATCH --cpus-per-task=1" in r.stdout and "project.py run -o build -j" in r.stdout
+    r = run(["project.py", "submit", "-o", "build", "-n", "1"], preview, check=False)
+    assert r.returncode == 1 and "add --pretend" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_row_workflow_file_and_actions(env):
