@@ -373,12 +373,27 @@ def analyze_trajectory(
                 pool_profiles([density_profile(read(i), bin_width=o.bin_width) for i in idx]), o
             )
         results = []
+        sparse = set()  # frames with a layer too sparse for psi or stripes
         for i in tqdm(idx, desc="analyze", unit="frame", disable=not progress):
-            fa = analyze_frame(read(i), o, keep_maps=(i == idx[-1]), layers_from=pooled)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                fa = analyze_frame(read(i), o, keep_maps=(i == idx[-1]), layers_from=pooled)
+            for w in caught:
+                if "holds" in str(w.message) and "particles" in str(w.message):
+                    sparse.add(i)
+                else:
+                    warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
             results.append((i, fa))
     finally:
         if traj is not None:
             traj.close()
+    if sparse:
+        # one note for the trajectory instead of one per layer and frame
+        warnings.warn(
+            f"{len(sparse)} of {len(idx)} frames have a layer with too few particles for "
+            "psi_4/psi_6 or the stripe analysis (those values are NaN)",
+            stacklevel=2,
+        )
     per = [fa.summary() for _, fa in results]
     keys = ["step", "gap", "xi", "n_layers", "n_bridges", "regime"]
     series = {k: [p[k] for p in per] for k in keys}
