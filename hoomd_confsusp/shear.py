@@ -699,6 +699,15 @@ def _truncate_gsd(path: pathlib.Path, count: int) -> None:
     os.replace(tmp, path)
 
 
+def _peak_rss_mb() -> float | None:
+    """Peak resident memory of this process [MB] (None where the OS does not say)."""
+    try:
+        import resource
+    except ImportError:  # not on Windows
+        return None
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
+
+
 def _log_frame(step: int, log: dict[str, float]) -> gsd.hoomd.Frame:
     f = gsd.hoomd.Frame()
     f.configuration.step = step
@@ -775,7 +784,8 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
     traj, logf, ckpt = out / "trajectory.gsd", out / "log.gsd", out / "checkpoint.npz"
     n_frames = n_samples = 0
     # wall-clock seconds of the earlier segments of a resumed run (up to their checkpoint)
-    wall_time_before = 0.0
+    wall_time_before = cpu_time_before = 0.0
+    t_cpu0 = time.process_time()
     if ckpt.exists():
         try:
             with np.load(ckpt, allow_pickle=False) as st:
@@ -783,6 +793,8 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
                 n_frames, n_samples = int(st["n_frames"]), int(st["n_samples"])
                 if "wall_time_s" in st.files:
                     wall_time_before = float(st["wall_time_s"])
+                if "cpu_time_s" in st.files:
+                    cpu_time_before = float(st["cpu_time_s"])
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
             raise ValueError(
                 f"{ckpt}: cannot resume ({err}); move the folder aside to start over"
@@ -831,9 +843,11 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
                 ftraj.flush()
                 flog.flush()
                 wall_time = wall_time_before + time.perf_counter() - t_wall0
+                cpu_time = cpu_time_before + time.process_time() - t_cpu0
                 st = sim.state() | {"n_frames": np.array(n_frames),
                                     "n_samples": np.array(n_samples),
-                                    "wall_time_s": np.array(wall_time)}  # fmt: skip
+                                    "wall_time_s": np.array(wall_time),
+                                    "cpu_time_s": np.array(cpu_time)}  # fmt: skip
                 buf = io.BytesIO()
                 np.savez(buf, **st)
                 atomic_write_bytes(ckpt, buf.getvalue())
@@ -857,6 +871,9 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         "time": sim.time,
         "wall_time_s": wall_time_before + time.perf_counter() - t_wall0,
         "wall_time_segment_s": time.perf_counter() - t_wall0,
+        # CPU seconds of this process (one thread), all segments: what a job costs
+        "cpu_time_s": cpu_time_before + time.process_time() - t_cpu0,
+        "peak_rss_mb": _peak_rss_mb(),
     }
     if "overlap_max" in log:
         summary["overlap_mean"] = float(np.mean(log["overlap_mean"]))

@@ -55,7 +55,8 @@ def job_record(job, warn=None) -> dict | None:
     }  # fmt: skip
     for k in ("eta_star", "eta_prime", "eta_double_prime", "eta_star_spread",
               "eta_star_hydro", "eta_star_contact", "harmonic_ratio_3", "overlap_mean",
-              "overlap_max", "n_particles", "wall_time_s"):  # fmt: skip
+              "overlap_max", "n_particles", "wall_time_s", "cpu_time_s",
+              "peak_rss_mb"):  # fmt: skip
         rec[k] = rheo.get(k)
     rec["eta_prime_hydro"] = _prime_hydro(job, rheo)
     rec.update(stokesian_record(job, warn))
@@ -197,7 +198,15 @@ def summarize(records: list[dict]) -> list[dict]:
             row[k], row[k + "_err"] = _mean_err(
                 [x.get(k) for x in recs], [x.get(k + "_std") for x in recs]
             )
-        for k in ("n_layers", "psi6", "overlap_max", "harmonic_ratio_3", "n_particles"):
+        for k in (
+            "n_layers",
+            "psi6",
+            "overlap_max",
+            "harmonic_ratio_3",
+            "n_particles",
+            "cpu_time_s",
+            "peak_rss_mb",
+        ):
             row[k], _ = _mean_err([x.get(k) for x in recs])
         row["regime"] = recs[0].get("regime")
         prof = [x for x in recs if x.get("profile")]

@@ -291,7 +291,8 @@ def rheology_unguarded(job) -> dict:
     if bad:
         raise J.JobError(job, "rheology", f"summary.json: {', '.join(bad)} not finite")
     for k in ("synthetic", "eta_star_per_cycle", "eta_star_wall", "H", "steps",
-              "eta_prime_hydro", "eta_prime_contact", "eta_prime_drag"):  # fmt: skip
+              "eta_prime_hydro", "eta_prime_contact", "eta_prime_drag", "cpu_time_s",
+              "peak_rss_mb", "n_wall_particles"):  # fmt: skip
         if k in summary:
             out[k] = summary[k]
     J.set_document(job, "rheology", {k: v for k, v in out.items() if k != "eta_star_per_cycle"},

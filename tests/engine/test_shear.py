@@ -115,6 +115,11 @@ def test_resumed_run_reports_the_total_wall_time(tmp_path):
     assert resumed["completed"]
     assert resumed["wall_time_s"] == pytest.approx(before + resumed["wall_time_segment_s"])
     assert resumed["wall_time_s"] > resumed["wall_time_segment_s"]
+    # CPU time is carried the same way (what the study's cost table reports)
+    with np.load(tmp_path / "checkpoint.npz") as st:
+        assert float(st["cpu_time_s"]) == pytest.approx(resumed["cpu_time_s"], rel=0.5)
+    assert resumed["cpu_time_s"] > 0.0
+    assert resumed["peak_rss_mb"] > 10.0
 
 
 def two_sphere_cell(theta: float, gap: float):
