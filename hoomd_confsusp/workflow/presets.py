@@ -166,8 +166,11 @@ MEDIUM_GAPS_BIDISPERSE = (2.5, 3.0, 4.0, 6.0)
 MEDIUM_L = 16.0
 #: Edge of the medium study's bulk Lees-Edwards boxes [a].
 MEDIUM_BULK_L = 12.0
-#: Cycles of the medium study (the last one analysed), from the protocol check.
-MEDIUM_CYCLES = 5
+#: Cycles of the medium study (the last one analysed): the seed's protocol. The protocol
+#: check found no cycle count at which |eta*| settles: at H/2a = 3 on 16a walls it falls
+#: from 2.8 in cycle 1 to 1.1 in cycle 10 as the layers order under shear, so only the
+#: seed's own count makes the comparison like for like.
+MEDIUM_CYCLES = 10
 #: One-body drag fraction of the medium study's overdamped integrator, from the model
 #: fidelity check against the seed's inertial, drag-free model.
 MEDIUM_SELF_DRAG = 0.01

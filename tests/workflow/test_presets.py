@@ -67,7 +67,7 @@ def test_medium_preset_follows_the_issue_design():
         assert sum(s.bulk for s in bi) == 1
     # one bulk per series and replica: phi 0.52 (2 replicas), 0.38, r = 1, r = 3
     assert sum(s.bulk for s in specs) == 5
-    assert all(s.protocol.analysed_cycles == 1 for s in specs)
+    assert all(s.protocol.analysed_cycles == 1 and s.protocol.cycles == 10 for s in specs)
     assert all(s.Lx == presets.MEDIUM_L for s in specs if not s.bulk)
     assert all(s.integrator.self_drag == presets.MEDIUM_SELF_DRAG for s in specs)
     sd = presets.stokesian_settings("medium")
