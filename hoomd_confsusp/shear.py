@@ -25,11 +25,13 @@ the imposed flow), which keeps the overdamped problem non-singular.
 Stresses (each the ``[y, x]`` component of ``-W/V``): ``stress_xy_hydro`` (pair
 lubrication, including pairs with wall particles), ``stress_xy_contact`` (pair and wall
 contacts), their sum ``stress_xy`` (the seed's particle stress, from which ``eta_star``
-follows), ``stress_xy_drag`` (``-(1/V) sum y_i D_i,x`` of the one-body drags D: the stress
-the model's mean-field solvent carries), and ``stress_xy_wall = (F_top - F_bottom)_x /
-(2 A)`` from the forces the walls exert on the suspension. For a force-balanced
-(overdamped) cell, ``stress_xy_wall = stress_xy + stress_xy_drag`` at every instant; the
-wall traction equals the pair stress when the one-body drag is negligible.
+follows), ``stress_xy_drag`` (the virial of the one-body drags D, see
+:func:`drag_stress_xy`: the stress the model's mean-field solvent carries), and
+``stress_xy_wall = (F_top - F_bottom)_x / (2 A)`` from the forces the walls exert on the
+suspension. For a force-balanced (overdamped) cell, ``stress_xy_wall = stress_xy +
+stress_xy_drag`` at every instant; the wall traction equals the pair stress when the
+one-body drag is negligible. All of them are invariant under a rigid translation of the
+cell (walls included; in a Lees-Edwards box, of the spheres).
 """
 
 from __future__ import annotations
@@ -495,8 +497,9 @@ class ShearCell:
         ev = self.evaluate(self.velocities, self.omegas, t)
         V = self.cell.stress_volume
         area = self.spec.Lx * self.spec.Lz
-        y = self.positions[:, 1]
-        drag_virial_yx = float(np.sum(y * ev.force_drag[:, 0]))
+        y_mid = None if self.spec.bulk else 0.5 * sum(self.cell.y_surfaces)
+        drag_xy = drag_stress_xy(self.positions[:, 1], ev.force_drag[:, 0], V, y_mid,
+                                 self.cell.box.Ly)  # fmt: skip
         s_h = -ev.virial_hydro / V
         s_c = -ev.virial_contact / V
         out = {
@@ -507,7 +510,7 @@ class ShearCell:
             "wall_displacement": self.wall_displacements(t)[1] - self.wall_displacements(t)[0],
             "stress_xy_hydro": float(s_h[1, 0]),
             "stress_xy_contact": float(s_c[1, 0]),
-            "stress_xy_drag": -drag_virial_yx / V,
+            "stress_xy_drag": drag_xy,
             "normal_stress_yy_hydro": float(s_h[1, 1]),
             "normal_stress_yy_contact": float(s_c[1, 1]),
             "pressure_hydro": -float(np.trace(s_h)) / 3.0,
@@ -612,6 +615,49 @@ class ShearCell:
         self.refresh_neighbors()
         if hasattr(self, "_force"):
             del self._force
+
+
+def drag_stress_xy(y, drag_x, volume: float, y_mid: float | None, Ly: float) -> float:
+    r"""Shear stress of the one-body drags D (the virial of the mean-field solvent's forces).
+
+    Confined cell (walls normal to y), with y measured from the mid-plane between the
+    planes the wall virial refers to:
+
+    .. math::
+
+        \sigma^{drag}_{xy} = -\frac{1}{V} \sum_i (y_i - y_{mid})\, D_{i,x}
+
+    so that force balance of every sphere gives ``stress_xy_wall = stress_xy +
+    stress_xy_drag`` exactly (the walls then carry ``sum_i D_i``, which makes the origin
+    matter: it must be the mid-plane). Bulk Lees-Edwards box: the virial about the
+    boundary plane ``Y0``, ``-(1/V) sum_i ((y_i - Y0) mod Ly) D_i,x``, depends on where
+    that plane lies, because a sphere that crosses it changes the sum by ``Ly D_i,x``; a
+    rigid translation only moves the plane. Averaged over ``Y0`` in ``[0, Ly)`` (each
+    ``(y_i - Y0) mod Ly`` averages to ``Ly/2``) it is translation invariant:
+
+    .. math::
+
+        \sigma^{drag}_{xy} = -\frac{L_y}{2V} \sum_i D_{i,x}
+                            = -\frac{1}{2 L_x L_z} \sum_i D_{i,x},
+
+    which vanishes where the drags balance (overdamped: ``sum_i D_i = -sum`` of the pair
+    forces ``= 0``): in a periodic box the pair virial already carries the work the drags
+    dissipate.
+
+    Args:
+        y: (N,) y of the sphere centres [a].
+        drag_x: (N,) x components of the one-body drags D_i [eta_f a^2 gammadot_0].
+        volume: the stress volume V [a^3].
+        y_mid: y of the mid-plane between the walls [a]; ``None`` for a Lees-Edwards box.
+        Ly: the box length along y [a] (used for the Lees-Edwards box).
+
+    Returns:
+        sigma_xy of the drags [eta_f gammadot_0].
+    """
+    drag_x = np.asarray(drag_x, float)
+    if y_mid is None:
+        return float(-Ly * np.sum(drag_x) / (2.0 * volume))
+    return float(-np.sum((np.asarray(y, float) - y_mid) * drag_x) / volume)
 
 
 def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=None):
