@@ -8,7 +8,8 @@ one thread. Cases (``--case``):
   at most 1e-3 a non-affine displacement per step (and 1e-3 strain), full Stokes drag;
 * ``seed``: the same with the seed's h_max = 0.1 a_ij;
 * ``confined``: H/2a = 5 between rough walls, monodisperse, the seed's lubrication;
-* ``inertial``: bulk, monodisperse, St = 0.01, h_min = 0.002 a, h_max = 0.1 a_ij
+* ``inertial``: bulk, monodisperse, St = 0.01, h_min = 0.002 a_ij (0.001 a for equal
+  spheres), h_max = 0.1 a_ij
   (the explicit-integrator comparison case).
 
 Per size the script runs ``--steps`` steps after a warm-up and reports ms per step,

@@ -25,8 +25,10 @@ class ContactModel:
 
     Attributes:
         law: ``"hookean"`` (the seed's linear spring) or ``"hertzian"``.
-        stiffness: k [force/length; in reduced units 6 pi eta_f a gammadot per a]. It must
-            keep overlaps small: check the mean and maximum overlap a run reports.
+        stiffness: k [force/length: eta_f a gammadot_0 in reduced units, so that
+            ``F = k delta`` is in eta_f a^2 gammadot_0, the unit in which the Stokes
+            drag of a sphere of radius a moving at a gammadot_0 is 6 pi]. It must keep
+            overlaps small: check the mean and maximum overlap a run reports.
     """
 
     law: str = "hookean"

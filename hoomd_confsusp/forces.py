@@ -170,7 +170,8 @@ def resistance_matrix(
     lubrication forces and torques (times eta_f) when the other particles are at rest.
     The matrix is symmetric positive semi-definite; ``self_drag`` > 0 adds the
     isolated-sphere drag ``self_drag * (6 pi eta a, 8 pi eta a^3)`` on the diagonal
-    and makes it definite.
+    and makes it definite. With ``lubrication.enabled`` False it holds only that drag
+    (the pair blocks are those of the forces :func:`compute_forces` exerts: none).
 
     Args:
         positions: (N, 3) centres [a].
@@ -194,6 +195,8 @@ def resistance_matrix(
     if pairs is None:
         pairs = neighbor_pairs(pos, rad, box, lub)
     pi, pj = _validate.as_pairs(pairs, n)
+    if not lub.enabled:  # no lubrication: no pair resistance, as in the force loop
+        pi, pj = pi[:0], pj[:0]
     if mobile is None:
         index = np.arange(n, dtype=np.int32)
     else:

@@ -7,7 +7,9 @@ and :meth:`ShearCellSpec.to_dict` gives the signac state point.
 
 Units: lengths in the radius ``a`` of the largest species, the solvent viscosity
 ``eta_f``, and time in ``1/gammadot_0`` with ``gammadot_0 = gamma0 * omega`` the
-amplitude of the imposed shear rate (steady shear: the shear rate).
+amplitude of the imposed shear rate (steady shear: the shear rate); forces are then in
+``eta_f a^2 gammadot_0`` and stresses in ``eta_f gammadot_0``. docs/physics.md tabulates
+the unit of every parameter.
 """
 
 from __future__ import annotations
