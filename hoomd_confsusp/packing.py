@@ -5,8 +5,15 @@ by steepest descent on the Hookean overlap energy ``sum k delta^2 / 2`` until th
 largest overlap is below a tolerance. Above phi = 0.4 they are grown from phi = 0.35 to
 their final size in 25 stages, relaxing at each (a compression, as in the
 Lubachevsky-Stillinger protocol, without its dynamics). Below jamming (phi_J ~ 0.64 for
-monodisperse spheres, less in narrow slabs) the minimum has zero energy, so the result
-is an overlap-free random packing at exactly the requested phi.
+monodisperse spheres, less in narrow slabs) the minimum has zero energy. The last stage
+relaxes spheres inflated by the factor ``1 + tolerance`` until their largest overlap is
+below ``tolerance * a_min``, so that at the true radii every surface gap is positive:
+
+    h_ij = |r_ij| - a_i - a_j >= tolerance (a_i + a_j) - tolerance a_min
+         >= tolerance a_min > 0
+
+(and each sphere lies at least ``tolerance a_i`` from a slab's walls). The result is an
+overlap-free random packing at exactly the requested phi.
 In a slab the centres are kept inside ``[y_bottom + a_i, y_top - a_i]`` (hard planar
 walls); the volume fraction counts the full gap ``H = y_top - y_bottom``.
 """
@@ -37,8 +44,11 @@ class Packing:
         radii: (N,) radii [a].
         box: the box (a slab's Ly is the gap H).
         phi: volume fraction of the spheres in the box (slab: in the gap).
-        overlap_max: largest remaining overlap [a].
+        overlap_max: largest remaining overlap of the spheres at their radii [a] (0: none).
         iterations: steepest-descent steps taken.
+        gap_min: smallest surface gap between two spheres, or between a sphere and a
+            slab's wall [a] (at least ``tolerance * a_min``; infinite when no two
+            surfaces are closer than ``a_min``).
     """
 
     positions: np.ndarray
@@ -47,6 +57,7 @@ class Packing:
     phi: float
     overlap_max: float
     iterations: int
+    gap_min: float = float("inf")
 
 
 def _clip_to_walls(pos: np.ndarray, rad: np.ndarray, box: Box) -> None:
@@ -92,12 +103,18 @@ def random_packing(
 ) -> Packing:
     """Place spheres of the given radii at random in ``box`` without overlaps.
 
+    Every surface gap of the result (between spheres, and to a slab's walls) is at least
+    ``tolerance * a_min``: the last relaxation stage works on spheres inflated by
+    ``1 + tolerance`` (see the module docstring).
+
     Args:
         radii: (N,) radii [a]; their total volume over the box (slab: gap) volume is phi.
         box: a ``"slab"`` box (walls at y = -Ly/2 and +Ly/2, gap H = Ly) or a
             ``"lees_edwards"`` periodic box.
         seed: random seed.
-        tolerance: largest overlap accepted, in units of the smallest radius.
+        tolerance: relative inflation of the radii in the last stage and the largest
+            overlap it accepts, in units of the smallest radius; the smallest surface gap
+            of the result is ``tolerance * a_min`` or more.
         max_iterations: give up after this many relaxation steps.
 
     Returns:
@@ -128,6 +145,8 @@ def random_packing(
     # overlap-free states much closer to jamming (and in narrow gaps) than relaxing the
     # full-size random insertion at once.
     scales = [1.0] if phi < 0.4 else list(np.linspace((0.35 / phi) ** (1 / 3), 1.0, 25))
+    # the last stage inflates the spheres so that none overlaps at its true radius
+    scales[-1] = 1.0 + tolerance
     for k, scale in enumerate(scales):
         last = k == len(scales) - 1
         pos, overlap_max, its = _relax(pos, scale * rad, box, tol if last else 10 * tol,
@@ -145,7 +164,20 @@ def random_packing(
         pos[:, ax] -= L * np.floor(pos[:, ax] / L + 0.5)
     if box.kind == "lees_edwards":
         pos[:, 1] -= box.Ly * np.floor(pos[:, 1] / box.Ly + 0.5)
-    return Packing(pos, rad, box, phi, float(overlap_max), iterations)
+    overlap_true, gap_min = _overlap_and_gap(pos, rad, box, skin=float(rad.min()))
+    return Packing(pos, rad, box, phi, overlap_true, iterations, gap_min)
+
+
+def _overlap_and_gap(pos, rad, box: Box, skin: float) -> tuple[float, float]:
+    """Largest overlap (0 if none) and smallest surface gap of spheres and walls [a]."""
+    pi, pj = neighbor_pairs(pos, rad, box, _NO_LUBRICATION, skin=skin)
+    d = np.linalg.norm(box.minimum_image(pos[pi] - pos[pj]), axis=1)
+    gaps = [d - rad[pi] - rad[pj]]
+    if box.kind == "slab":
+        gaps += [pos[:, 1] - rad + box.Ly / 2, box.Ly / 2 - pos[:, 1] - rad]
+    gaps = np.concatenate(gaps)
+    gap_min = float(gaps.min()) if gaps.size else float("inf")
+    return max(0.0, -gap_min), gap_min
 
 
 def box_for_volume_fraction(
