@@ -48,7 +48,7 @@ class Packing:
         iterations: steepest-descent steps taken.
         gap_min: smallest surface gap between two spheres, or between a sphere and a
             slab's wall [a] (at least ``tolerance * a_min``; infinite when no two
-            surfaces are closer than ``a_min``).
+            surfaces are closer than ``0.3 a_min``, the relaxation's neighbour skin).
     """
 
     positions: np.ndarray
@@ -164,7 +164,7 @@ def random_packing(
         pos[:, ax] -= L * np.floor(pos[:, ax] / L + 0.5)
     if box.kind == "lees_edwards":
         pos[:, 1] -= box.Ly * np.floor(pos[:, 1] / box.Ly + 0.5)
-    overlap_true, gap_min = _overlap_and_gap(pos, rad, box, skin=float(rad.min()))
+    overlap_true, gap_min = _overlap_and_gap(pos, rad, box, skin=0.3 * float(rad.min()))
     return Packing(pos, rad, box, phi, overlap_true, iterations, gap_min)
 
 
