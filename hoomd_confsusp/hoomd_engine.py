@@ -320,6 +320,11 @@ def build_simulation(
     """
     hoomd = _import_hoomd()
     lub = lubrication or LubricationModel()
+    if lub.form != "jeffrey_onishi" or lub.overlapping != "regularised":
+        raise ValueError(
+            f"lubrication: form {lub.form!r} / overlapping {lub.overlapping!r} is not in the "
+            "HOOMD component (it has the seed's model only); use the embedded engine"
+        )
     con = contact or ContactModel()
     vol = box.volume if volume is None else _validate.positive("volume", volume)
     snap = make_snapshot(

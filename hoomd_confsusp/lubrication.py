@@ -16,6 +16,23 @@ parts of the exact two-sphere functions (Jeffrey & Onishi 1984); see
 ``plugin_src/core/lubrication.hpp``. The gap is regularised at ``h_min`` and the force is
 omitted beyond ``h_max``, both in units of the reduced radius ``a_i a_j / (a_i + a_j)``
 (the seed's convention) or of the mean radius.
+
+Optional forms, for comparison with other codes (the default is the seed's model):
+
+* ``form="leading_order"``: only the leading squeeze and shear terms, regularised by a
+  shift of the gap as in LF_DEM (Mari, Seto, Morris & Denn 2014),
+
+  .. math::
+
+      R_{sq} = 6\pi a_i \frac{g_1}{\xi + \delta},\quad
+      R_{sh} = 6\pi a_i\, y_2 \ln\frac{1}{\xi + \delta},\quad R_c = R_{pu} = 0,
+
+  with ``xi = 2 max(h, 0) / (a_i + a_j)``, ``delta = 2 h_min / (a_i + a_j)`` (h_min as a
+  length; with ``gap_scale="mean_radius"`` delta is the number ``h_min``), ``g1 = 2
+  lambda^2 / (1 + lambda)^3`` and ``y2 = 4 lambda (2 + lambda + 2 lambda^2) / (15 (1 +
+  lambda)^3)``;
+* ``overlapping="off"``: no lubrication between overlapping spheres (h < 0), which then
+  interact by contact only.
 """
 
 from __future__ import annotations
@@ -28,6 +45,10 @@ import numpy as np
 from hoomd_confsusp import _core, _validate
 
 GAP_SCALES = {"reduced_radius": 0, "mean_radius": 1}
+#: Resistance forms (core: LubricationForm).
+FORMS = {"jeffrey_onishi": 0, "leading_order": 1}
+#: What overlapping pairs feel: the lubrication at the regularised gap, or none.
+OVERLAPPING = ("regularised", "off")
 
 #: A partner this many times larger than a sphere acts as a plane (core: kPlaneRatio).
 PLANE_RATIO = 1.0e4
@@ -45,6 +66,12 @@ class LubricationModel:
         gap_scale: ``"reduced_radius"`` (a_i a_j/(a_i + a_j), the seed's) or
             ``"mean_radius"`` ((a_i + a_j)/2).
         enabled: switch lubrication off (contact forces only).
+        form: ``"jeffrey_onishi"`` (the seed's model: the singular parts of X^A, Y^A,
+            Y^B, Y^C at ``h_eff = max(h, h_min)``) or ``"leading_order"`` (squeeze
+            ``g1/(xi + delta)`` and shear ``y2 ln(1/(xi + delta))`` only, delta the
+            h_min in units of (a_i + a_j)/2; see the module docstring).
+        overlapping: ``"regularised"`` (overlapping pairs lubricate at the regularised
+            gap, the seed's) or ``"off"`` (no lubrication while h < 0, as in LF_DEM).
     """
 
     viscosity: float = 1.0
@@ -52,6 +79,13 @@ class LubricationModel:
     h_max: float = 0.1
     gap_scale: str = "reduced_radius"
     enabled: bool = True
+    form: str = "jeffrey_onishi"
+    overlapping: str = "regularised"
+
+    #: fields left out of the state point while at their default, so that the state
+    #: points (signac job ids, spec.json of existing runs) of the seed's model stay those
+    #: written before these options existed
+    _OMIT_AT_DEFAULT = ("form", "overlapping")
 
     def __post_init__(self):
         _validate.positive("lubrication.viscosity", self.viscosity)
@@ -66,10 +100,20 @@ class LubricationModel:
                 f"lubrication.gap_scale: expected one of {sorted(GAP_SCALES)}, "
                 f"got {self.gap_scale!r}"
             )
+        if self.form not in FORMS:
+            raise ValueError(
+                f"lubrication.form: expected one of {sorted(FORMS)}, got {self.form!r}"
+            )
+        if self.overlapping not in OVERLAPPING:
+            raise ValueError(
+                f"lubrication.overlapping: expected one of {list(OVERLAPPING)}, "
+                f"got {self.overlapping!r}"
+            )
 
     def core_args(self) -> tuple:
-        """(viscosity, h_min, h_max, gap_scale code) for the compiled core."""
-        return (self.viscosity, self.h_min, self.h_max, GAP_SCALES[self.gap_scale])
+        """(viscosity, h_min, h_max, gap_scale, form, lubricate overlaps) for the core."""
+        return (self.viscosity, self.h_min, self.h_max, GAP_SCALES[self.gap_scale],
+                FORMS[self.form], self.overlapping == "regularised")  # fmt: skip
 
     def gap_scale_length(self, a_i, a_j):
         """The length in which h_min and h_max are measured for radii a_i, a_j."""

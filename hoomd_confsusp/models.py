@@ -261,7 +261,9 @@ class Inertial:
 
 def _to_plain(obj) -> Any:
     if dataclasses.is_dataclass(obj):
-        d = {f.name: _to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+        omit = getattr(type(obj), "_OMIT_AT_DEFAULT", ())
+        d = {f.name: _to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+             if not (f.name in omit and getattr(obj, f.name) == f.default)}  # fmt: skip
         d["type"] = type(obj).__name__
         return d
     if isinstance(obj, tuple | list):

@@ -55,7 +55,6 @@ from hoomd_confsusp.box import Box
 from hoomd_confsusp.cell import Cell, build_cell
 from hoomd_confsusp.forces import compute_forces, resistance_matrix
 from hoomd_confsusp.io import atomic_write_bytes, atomic_write_json
-from hoomd_confsusp.lubrication import LubricationModel
 from hoomd_confsusp.models import Inertial, OscillatoryShear, ShearCellSpec
 from hoomd_confsusp.neighbors import neighbor_pairs
 from hoomd_confsusp.resistance import pair_resistance
@@ -105,11 +104,9 @@ class ShearCell:
         self.step = 0
         self.lub = spec.lubrication
         self.con = spec.contact
-        self.wall_lub = LubricationModel(
-            spec.lubrication.viscosity, spec.lubrication.h_min, spec.lubrication.h_max,
-            spec.lubrication.gap_scale,
-            enabled=spec.lubrication.enabled and spec.wall.lubrication,
-        )  # fmt: skip
+        self.wall_lub = dataclasses.replace(
+            spec.lubrication, enabled=spec.lubrication.enabled and spec.wall.lubrication
+        )
         self.skin = 0.2 * float(self.radii.min())
         #: run the inertial integrator's steps in C++ where it can (bulk, rough walls)
         self.use_native = True

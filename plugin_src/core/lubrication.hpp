@@ -31,6 +31,15 @@
 // The gap is regularised, h_eff = max(h, h_min), and lubrication is omitted for
 // h > h_max. Both are lengths given as multiples of a reference length of the pair
 // (the reduced radius a_i a_j/(a_i + a_j) by default, as in the seed).
+//
+// Optional forms, for comparison with other codes (LubricationParams::form, ::overlaps):
+//   LeadingOrder: only the leading squeeze and shear terms, regularised by a shift
+//       of the gap, as in LF_DEM (Mari, Seto, Morris & Denn 2014):
+//         R_sq = 6 pi a_i g1 / (xi + delta),  R_sh = 6 pi a_i y2 ln(1/(xi + delta)),
+//         R_c = R_pu = 0,  xi = 2 max(h, 0)/(a_i + a_j),  delta = 2 h_min/(a_i + a_j)
+//       (h_min in length units; with the mean-radius gap scale delta is h_min itself),
+//       i.e. the same expressions at h_eff = max(h, 0) + h_min.
+//   overlaps = false: no lubrication for overlapping pairs (h < 0).
 #pragma once
 
 #include <algorithm>
@@ -49,11 +58,19 @@ enum class GapScale : int {
     MeanRadius = 1,    // (a_i + a_j) / 2         (LF_DEM's convention)
 };
 
+// Which resistances and which regularisation the pair lubrication uses.
+enum class LubricationForm : int {
+    JeffreyOnishi = 0, // the singular parts of X^A, Y^A, Y^B, Y^C at max(h, h_min) (seed)
+    LeadingOrder = 1,  // g1/(xi + delta) squeeze and y2 ln(1/(xi + delta)) shear only
+};
+
 struct LubricationParams {
     double viscosity = 1.0; // eta_f
     double h_min = 0.002;   // inner regularisation, in units of the gap scale
     double h_max = 0.1;     // lubrication range, in units of the gap scale
     GapScale gap_scale = GapScale::ReducedRadius;
+    LubricationForm form = LubricationForm::JeffreyOnishi;
+    bool overlaps = true; // lubricate overlapping pairs (at the regularised gap)
 };
 
 // A partner this many times larger than sphere i is treated as a plane. (The expansion
@@ -118,6 +135,36 @@ inline PairResistance pair_resistance(double a_i, double a_j, double h_eff) {
     return pair_resistance(two_sphere::Coefficients(a_j / a_i), a_i, a_j, h_eff);
 }
 
+// The LeadingOrder form at h_eff = max(h, 0) + h_min (so xi_eff = xi + delta): the
+// leading squeeze and shear terms only; a plane partner: 1/xi and (8/15) ln(1/xi), xi = h/a.
+inline PairResistance leading_order_resistance(const two_sphere::Coefficients& c, double a_i,
+                                               double a_j, double h_eff) {
+    PairResistance r;
+    if (a_j > kPlaneRatio * a_i) {
+        const double xi = h_eff / a_i;
+        r.squeeze = 6.0 * kPi * a_i / xi;
+        r.shear = 6.0 * kPi * a_i * (8.0 / 15.0) * two_sphere::log_inverse_gap(xi);
+        return r;
+    }
+    const double xi = 2.0 * h_eff / (a_i + a_j);
+    r.squeeze = 6.0 * kPi * a_i * c.xa_g1 / xi;
+    r.shear = 6.0 * kPi * a_i * c.ya_g2 * two_sphere::log_inverse_gap(xi);
+    return r;
+}
+
+// The resistances of the model's form.
+inline PairResistance pair_resistance(const LubricationParams& p,
+                                      const two_sphere::Coefficients& c, double a_i, double a_j,
+                                      double h_eff) {
+    if (p.form == LubricationForm::LeadingOrder)
+        return leading_order_resistance(c, a_i, a_j, h_eff);
+    return pair_resistance(c, a_i, a_j, h_eff);
+}
+inline PairResistance pair_resistance(const LubricationParams& p, double a_i, double a_j,
+                                      double h_eff) {
+    return pair_resistance(p, two_sphere::Coefficients(a_j / a_i), a_i, a_j, h_eff);
+}
+
 // A small cache of the size-ratio coefficients for force loops over mono-, bi- or
 // tridisperse systems (polydisperse systems simply miss and rebuild them).
 class CoefficientCache {
@@ -159,17 +206,21 @@ struct PairGeometry {
 // The geometry from the pair's constants: inv_sum = 1 / (a_i + a_j) and the range
 // h_max_s = h_max * scale, h_min_s = h_min * scale in units of length (scale from
 // gap_scale_length). Force loops build these once per species pair.
+// form and overlaps as in LubricationParams (the defaults are the seed's).
 inline PairGeometry lubrication_geometry_scaled(const Vec3& r_ij, double r, double a_i,
                                                 double a_j, double inv_sum, double h_max_s,
-                                                double h_min_s) {
+                                                double h_min_s,
+                                                LubricationForm form = LubricationForm::JeffreyOnishi,
+                                                bool overlaps = true) {
     PairGeometry g;
     g.r = r;
     g.h = g.r - a_i - a_j;
-    if (g.h > h_max_s || g.r <= 0.0)
+    if (g.h > h_max_s || g.r <= 0.0 || (!overlaps && g.h < 0.0))
         return g;
     g.active = true;
     g.n = (1.0 / g.r) * r_ij;
-    g.h_eff = std::max(g.h, h_min_s);
+    g.h_eff = form == LubricationForm::LeadingOrder ? std::max(g.h, 0.0) + h_min_s
+                                                    : std::max(g.h, h_min_s);
     g.lever_i = a_i * g.r * inv_sum;
     g.lever_j = a_j * g.r * inv_sum;
     return g;
@@ -180,7 +231,8 @@ inline PairGeometry lubrication_geometry(const Vec3& r_ij, double a_i, double a_
                                          const LubricationParams& p, double r = -1.0) {
     const double scale = gap_scale_length(p.gap_scale, a_i, a_j);
     return lubrication_geometry_scaled(r_ij, r >= 0.0 ? r : norm(r_ij), a_i, a_j,
-                                       1.0 / (a_i + a_j), p.h_max * scale, p.h_min * scale);
+                                       1.0 / (a_i + a_j), p.h_max * scale, p.h_min * scale,
+                                       p.form, p.overlaps);
 }
 
 // Scalars of the 12x12 pair resistance matrix, R (v_i, w_i, v_j, w_j) = -(F_i, T_i, F_j, T_j)/eta.

@@ -41,8 +41,8 @@ inline PairResult pair_interaction(const Vec3& r_ij, double a_i, double a_j, con
         const PairGeometry g = lubrication_geometry(r_ij, a_i, a_j, lub, r);
         if (g.active) {
             out.lubricated = true;
-            const PairResistance R = cache ? pair_resistance(cache->get(a_i, a_j), a_i, a_j, g.h_eff)
-                                           : pair_resistance(a_i, a_j, g.h_eff);
+            const PairResistance R = cache ? pair_resistance(lub, cache->get(a_i, a_j), a_i, a_j, g.h_eff)
+                                           : pair_resistance(lub, a_i, a_j, g.h_eff);
             const PairForceTorque ft =
                 lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j, false);
             out.force_hydro_i = ft.force_i;

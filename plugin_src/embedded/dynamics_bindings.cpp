@@ -43,7 +43,7 @@ void register_dynamics(nb::module_& m) {
            Array1 inv_inertia, Array1 drag_t, Array1 drag_r, Array2 partner_pos0,
            Array1 partner_radius, Side1 partner_side, Index1 ss_i, Index1 ss_j, Index1 sp_i,
            Index1 sp_k, double viscosity, double h_min, double h_max, int gap_scale,
-           bool lubricate, bool lubricate_walls, int law, double stiffness, int kind,
+           int form, bool overlaps, bool lubricate, bool lubricate_walls, int law, double stiffness, int kind,
            double Lx, double Ly, double Lz, bool bulk, bool both_walls_move, double H,
            double y0, double y1, bool oscillatory, double gamma0, double omega, double t0,
            double dt, long n_steps, double skin) {
@@ -59,6 +59,7 @@ void register_dynamics(nb::module_& m) {
             check_pairs(ss_i, ss_j, n, n, "pairs");
             check_pairs(sp_i, sp_k, n, np_, "wall pairs");
             if (!(dt > 0.0) || n_steps < 0 || !(skin > 0.0) || (gap_scale != 0 && gap_scale != 1) ||
+                (form != 0 && form != 1) ||
                 (law != 0 && law != 1))
                 throw std::invalid_argument("verlet_run: invalid dt, steps, skin or model code");
             VerletSystem s;
@@ -71,7 +72,8 @@ void register_dynamics(nb::module_& m) {
             s.partner_side = partner_side.data();
             s.ss_i = ss_i.data(), s.ss_j = ss_j.data(), s.n_ss = ss_i.shape(0);
             s.sp_i = sp_i.data(), s.sp_k = sp_k.data(), s.n_sp = sp_i.shape(0);
-            s.lub = {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale)};
+            s.lub = {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale),
+                     static_cast<LubricationForm>(form), overlaps};
             s.wall_lub = s.lub;
             s.lubricate = lubricate, s.lubricate_walls = lubricate_walls;
             s.con = {static_cast<ContactLaw>(law), stiffness};

@@ -140,7 +140,7 @@ inline CSRMatrix assemble_resistance(const double* pos, const double* radius, co
         const PairGeometry g = lubrication_geometry(r_ij, radius[i], radius[j], lub);
         if (!g.active)
             continue;
-        const PairBlocks b = pair_blocks(g, pair_resistance(radius[i], radius[j], g.h_eff));
+        const PairBlocks b = pair_blocks(g, pair_resistance(lub, radius[i], radius[j], g.h_eff));
         double ii[36], ij[36], ji[36], jj[36];
         pair_resistance_blocks(g, b, lub.viscosity, ii, ij, ji, jj);
         if (bi >= 0)

@@ -44,10 +44,15 @@ void check_pairs(const Index1& pi, const Index1& pj, std::size_t n) {
             throw std::invalid_argument("pairs: index out of range");
 }
 
-LubricationParams make_lub(double viscosity, double h_min, double h_max, int gap_scale) {
+LubricationParams make_lub(double viscosity, double h_min, double h_max, int gap_scale, int form,
+                           bool overlaps) {
     if (gap_scale != 0 && gap_scale != 1)
         throw std::invalid_argument("lubrication: gap_scale must be 0 (reduced) or 1 (mean)");
-    return {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale)};
+    if (form != 0 && form != 1)
+        throw std::invalid_argument(
+            "lubrication: form must be 0 (jeffrey_onishi) or 1 (leading_order)");
+    return {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale),
+            static_cast<LubricationForm>(form), overlaps};
 }
 
 ContactParams make_contact(int law, double stiffness) {
@@ -81,14 +86,15 @@ NB_MODULE(_core, m) {
 
     m.def("pair_lubrication",
           [](Array1 r_ij, double a_i, double a_j, Array1 v_i, Array1 v_j, Array1 w_i, Array1 w_j,
-             double viscosity, double h_min, double h_max, int gap_scale) {
+             double viscosity, double h_min, double h_max, int gap_scale,
+             int form, bool overlaps) {
               auto V = [](const Array1& a) { return Vec3{a(0), a(1), a(2)}; };
-              const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale);
+              const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
               const PairGeometry g = lubrication_geometry(V(r_ij), a_i, a_j, lub);
               std::vector<double> out(9, 0.0), blocks(4 * 36, 0.0);
               double diss = 0.0;
               if (g.active) {
-                  const PairResistance R = pair_resistance(a_i, a_j, g.h_eff);
+                  const PairResistance R = pair_resistance(lub, a_i, a_j, g.h_eff);
                   const PairForceTorque ft =
                       lubrication_force(g, R, viscosity, V(v_i), V(v_j), V(w_i), V(w_j));
                   const Vec3 f[3] = {ft.force_i, ft.torque_i, ft.torque_j};
@@ -105,7 +111,7 @@ NB_MODULE(_core, m) {
                                      to_numpy(std::move(blocks), {4, 6, 6}));
           },
           "r_ij"_a, "a_i"_a, "a_j"_a, "v_i"_a, "v_j"_a, "w_i"_a, "w_j"_a, "viscosity"_a,
-          "h_min"_a, "h_max"_a, "gap_scale"_a);
+          "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a);
 
     m.def("contact_force",
           [](int law, double stiffness, double delta, double a_ij) {
@@ -151,7 +157,8 @@ NB_MODULE(_core, m) {
     m.def("pair_forces",
           [](Array2 pos, Array2 vel, Array2 omega, Array1 radii, int kind, double Lx, double Ly,
              double Lz, double x_offset, double velocity_jump, Index1 pi, Index1 pj,
-             double viscosity, double h_min, double h_max, int gap_scale, int law,
+             double viscosity, double h_min, double h_max, int gap_scale,
+             int form, bool overlaps, int law,
              double stiffness, bool with_lubrication) {
               const std::size_t n = check_radii(radii);
               check_rows(pos, n, "positions");
@@ -159,7 +166,7 @@ NB_MODULE(_core, m) {
               check_rows(omega, n, "angular_velocities");
               check_pairs(pi, pj, n);
               const Box box = make_box(kind, Lx, Ly, Lz, x_offset, velocity_jump);
-              const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale);
+              const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
               const ContactParams con = make_contact(law, stiffness);
               std::vector<double> fh(3 * n, 0.0), fc(3 * n, 0.0), tq(3 * n, 0.0);
               ForceTotals t;
@@ -185,11 +192,12 @@ NB_MODULE(_core, m) {
           },
           "positions"_a, "velocities"_a, "angular_velocities"_a, "radii"_a, "kind"_a, "Lx"_a,
           "Ly"_a, "Lz"_a, "x_offset"_a, "velocity_jump"_a, "pair_i"_a, "pair_j"_a, "viscosity"_a,
-          "h_min"_a, "h_max"_a, "gap_scale"_a, "law"_a, "stiffness"_a, "with_lubrication"_a);
+          "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a, "law"_a, "stiffness"_a, "with_lubrication"_a);
 
     m.def("resistance_csr",
           [](Array2 pos, Array1 radii, int kind, double Lx, double Ly, double Lz, double x_offset,
              Index1 pi, Index1 pj, double viscosity, double h_min, double h_max, int gap_scale,
+             int form, bool overlaps,
              Index1 mobile_index, double self_drag) {
               const std::size_t n = check_radii(radii);
               check_rows(pos, n, "positions");
@@ -197,7 +205,7 @@ NB_MODULE(_core, m) {
               if (mobile_index.shape(0) != n)
                   throw std::invalid_argument("mobile_index: expected one entry per particle");
               const Box box = make_box(kind, Lx, Ly, Lz, x_offset, 0.0);
-              const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale);
+              const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
               CSRMatrix mat;
               {
                   nb::gil_scoped_release release;
@@ -211,6 +219,6 @@ NB_MODULE(_core, m) {
                                      to_numpy(std::move(mat.data), {nnz}));
           },
           "positions"_a, "radii"_a, "kind"_a, "Lx"_a, "Ly"_a, "Lz"_a, "x_offset"_a, "pair_i"_a,
-          "pair_j"_a, "viscosity"_a, "h_min"_a, "h_max"_a, "gap_scale"_a, "mobile_index"_a,
+          "pair_j"_a, "viscosity"_a, "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a, "mobile_index"_a,
           "self_drag"_a);
 }

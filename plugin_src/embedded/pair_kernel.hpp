@@ -125,11 +125,12 @@ inline void fast_pair(const Vec3& r_ij, const PairTypeConstants& c, const Vec3& 
     }
     if (kWithLubrication) {
         const PairGeometry g =
-            lubrication_geometry_scaled(r_ij, r, c.a_i, c.a_j, c.inv_sum, c.h_max_s, c.h_min_s);
+            lubrication_geometry_scaled(r_ij, r, c.a_i, c.a_j, c.inv_sum, c.h_max_s, c.h_min_s,
+                                        lub.form, lub.overlaps);
         if (!g.active)
             return;
         out.lubricated = true;
-        const PairResistance R = pair_resistance(c.coeff, c.a_i, c.a_j, g.h_eff);
+        const PairResistance R = pair_resistance(lub, c.coeff, c.a_i, c.a_j, g.h_eff);
         const PairForceTorque ft = lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j, false);
         out.force_hydro_i = ft.force_i;
         out.torque_i = ft.torque_i;
