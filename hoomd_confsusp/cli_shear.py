@@ -9,6 +9,7 @@ import sys
 from hoomd_confsusp.contact import ContactModel
 from hoomd_confsusp.lubrication import FORMS, GAP_SCALES, OVERLAPPING, LubricationModel
 from hoomd_confsusp.models import (
+    DEFAULT_SELF_DRAG,
     Inertial,
     OscillatoryShear,
     Overdamped,
@@ -216,8 +217,9 @@ def add_parser(subparsers) -> None:
     g.add_argument(
         "--self-drag",
         type=float,
-        default=0.01,
-        help="fraction of the isolated-sphere Stokes drag 6 pi eta_f a (default 0.01)",
+        default=DEFAULT_SELF_DRAG,
+        help="fraction of the isolated-sphere Stokes drag 6 pi eta_f a "
+        f"(default {DEFAULT_SELF_DRAG:g}, as in the Python API)",
     )
     p.add_argument("--out", help="output folder (required unless --print-spec)")
     p.add_argument(

@@ -26,6 +26,16 @@ from hoomd_confsusp.lubrication import LubricationModel
 
 SCHEMA_VERSION = 1
 
+#: Default fraction of the isolated-sphere Stokes drag ``6 pi eta_f a`` (and ``8 pi eta_f
+#: a^3``) of :class:`Overdamped`, :class:`Inertial` and ``confsusp shear --self-drag``.
+#: The seed integrates inertial velocity Verlet with pair forces only (no one-body drag).
+#: With 8a walls the overdamped integrator at 0.01 reproduces that drag-free inertial
+#: model's |eta*| cycle by cycle (2.52 vs 2.55 at H/2a = 2.5, 1.58 vs 1.56 at H/2a = 3.5),
+#: while 1 (the full drag of Fast Lubrication Dynamics) gives 2 to 3 times more (7.0 and
+#: 5.3); see projects/confinement/convergence/. A weak drag makes the solve stiffer: the
+#: ``"auto"`` solver then uses Cholesky.
+DEFAULT_SELF_DRAG = 0.01
+
 
 @dataclasses.dataclass(frozen=True)
 class Species:
@@ -199,10 +209,11 @@ class Overdamped:
     Attributes:
         max_displacement: largest non-affine displacement per step [a] (sets dt).
         max_strain_step: largest strain increment per step.
-        self_drag: fraction of the isolated-sphere Stokes drag (1: the full one-body drag
-            of Fast Lubrication Dynamics and LF_DEM; a small value only keeps the problem
-            non-singular, and leaves walls without lubrication almost unable to shear
-            the suspension).
+        self_drag: fraction of the isolated-sphere Stokes drag (default
+            :data:`DEFAULT_SELF_DRAG` = 0.01, which matches the seed's drag-free inertial
+            model; 1: the full one-body drag of Fast Lubrication Dynamics and LF_DEM; a
+            small value keeps the problem non-singular, and leaves walls without
+            lubrication almost unable to shear the suspension).
         tolerance: relative residual of the iterative solve.
         solver: ``"cholesky"`` (sparse direct, CHOLMOD via cholespy), ``"cg"``
             (block-Jacobi preconditioned conjugate gradients, warm-started), or
@@ -214,7 +225,7 @@ class Overdamped:
 
     max_displacement: float = 1e-3
     max_strain_step: float = 1e-3
-    self_drag: float = 1.0
+    self_drag: float = DEFAULT_SELF_DRAG
     tolerance: float = 1e-8
     solver: str = "auto"
 
@@ -242,12 +253,13 @@ class Inertial:
         safety: fraction of the stability estimate used as the time step (measured on a
             bulk phi = 0.50 cell at St = 0.01: 0.2 and 0.5 give the same trajectory to 3
             digits, 1 is stable but less accurate, 2 blows up).
-        self_drag: fraction of the isolated-sphere Stokes drag, as in :class:`Overdamped`.
+        self_drag: fraction of the isolated-sphere Stokes drag, as in :class:`Overdamped`
+            (default :data:`DEFAULT_SELF_DRAG`; the seed's model is 0).
     """
 
     stokes_number: float = 0.01
     safety: float = 0.5
-    self_drag: float = 1.0
+    self_drag: float = DEFAULT_SELF_DRAG
 
     def __post_init__(self):
         _validate.positive("integrator.stokes_number", self.stokes_number)

@@ -905,6 +905,8 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
     summary = {
         "spec": spec.to_dict(),
         "version": __version__,
+        # the one-body drag fraction the run used (the API and CLI default is 0.01)
+        "self_drag": spec.integrator.self_drag,
         "completed": completed,
         "n_particles": sim.n,
         "n_wall_particles": int(sum(w.n for w in sim.cell.walls)),

@@ -123,3 +123,24 @@ def test_print_spec_prints_the_full_model_and_runs_nothing(tmp_path, capsys):
     # without --print-spec the output folder is required
     assert main(["shear", *argv]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_cli_and_api_share_the_self_drag_default_and_summary_records_it(tmp_path):
+    # issue 15, bug 5: one default, defined once, for the CLI and both integrators
+    from hoomd_confsusp import models
+
+    assert models.DEFAULT_SELF_DRAG == 0.01
+    assert models.Overdamped().self_drag == models.DEFAULT_SELF_DRAG
+    assert models.Inertial().self_drag == models.DEFAULT_SELF_DRAG
+    assert spec_of().integrator == models.Overdamped()
+    assert spec_of("--integrator", "inertial").integrator == models.Inertial()
+    # summary.json names the drag the run used
+    out = tmp_path / "run"
+    argv = ["shear", "--gap", "1.5", "--phi", "0.3", "--Lx", "5", "--Lz", "5", "--cycles",
+            "0.05", "--max-displacement", "1e-2", "--max-strain-step", "1e-2",
+            "--samples-per-cycle", "40", "--frames-per-cycle", "20", "--no-progress",
+            "--out", str(out)]  # fmt: skip
+    main(argv)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["self_drag"] == models.DEFAULT_SELF_DRAG
+    assert summary["spec"]["integrator"]["self_drag"] == models.DEFAULT_SELF_DRAG

@@ -27,8 +27,11 @@ SMALL = dict(gap=1.5, phi=0.4, Lx=6.0, Lz=6.0, samples_per_cycle=24, frames_per_
 
 
 def small_spec(**kw):
+    # the full one-body drag (the engine's default before issue 15): these tests check
+    # identities and the stress split, which the drag makes non-trivial
     base = dict(SMALL, protocol=OscillatoryShear(cycles=0.25), wall=Wall(lubrication=True),
-                integrator=Overdamped(max_displacement=5e-3, max_strain_step=1e-2))  # fmt: skip
+                integrator=Overdamped(max_displacement=5e-3, max_strain_step=1e-2,
+                                      self_drag=1.0))  # fmt: skip
     base.update(kw)
     return ShearCellSpec(**base)
 
@@ -210,7 +213,7 @@ def test_inertial_tends_to_overdamped_as_stokes_number_vanishes(tmp_path):
 @pytest.mark.validation
 def test_overdamped_time_step_convergence():
     def final_positions(step):
-        integrator = Overdamped(max_displacement=step, max_strain_step=step)
+        integrator = Overdamped(max_displacement=step, max_strain_step=step, self_drag=1.0)
         spec = small_spec(phi=0.35, protocol=SteadyShear(strain_total=0.2, analysed_strain=0.1),
                           integrator=integrator)  # fmt: skip
         sim = ShearCell(spec)
@@ -291,7 +294,7 @@ def test_damaged_run_folders_give_clear_errors_and_lose_nothing(tmp_path):
 
 
 def test_lees_edwards_frames_are_tilted_boxes_that_hold_every_sphere():
-    spec = ShearCellSpec(gap=None, phi=0.3, Lx=8.0, Lz=8.0,
+    spec = ShearCellSpec(gap=None, phi=0.3, Lx=8.0, Lz=8.0, integrator=Overdamped(self_drag=1.0),
                          protocol=SteadyShear(strain_total=0.4, analysed_strain=0.2))  # fmt: skip
     sim = ShearCell(spec)
     sim.advance(0.37)
@@ -336,7 +339,7 @@ def test_native_verlet_loop_equals_the_python_twin(kw):
 def test_unstable_explicit_integration_is_reported_not_silent():
     # beyond the stability limit (measured between 1 and 2 times the estimate) the run must
     # stop with a message rather than write exploded velocities
-    integ = Inertial(stokes_number=0.01)
+    integ = Inertial(stokes_number=0.01, self_drag=1.0)
     object.__setattr__(integ, "safety", 4.0)  # bypass the cap on purpose
     spec = ShearCellSpec(gap=None, phi=0.5, Lx=8.0, Lz=8.0, integrator=integ,
                          protocol=SteadyShear(strain_total=0.1, analysed_strain=0.05))  # fmt: skip
