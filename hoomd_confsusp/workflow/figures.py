@@ -7,8 +7,10 @@ rows lack what it needs. :func:`make_figures` draws them all, writes
 the fit of eta against xi) and returns the manifest.
 
 Conventions: the gap axis is H/2a (wall plane to wall plane over the largest
-diameter); error bars as described in :mod:`.aggregate`; the seed's regime limits
-(H/2a = 3, 6, 15) are shaded.
+diameter); error bars as described in :mod:`.aggregate`; the seed's regimes (rise below
+H/2a = 3, oscillations from 3 to 6, drop below the bulk from 6 to 15) are shaded and
+named in the legend; every figure against the gap has the same x range, from 0 to just
+past the largest confined gap of the rows.
 """
 
 from __future__ import annotations
@@ -53,10 +55,27 @@ def main_series(rows) -> str | None:
     return max(counts, key=counts.get)
 
 
-def _regimes(ax):
-    ax.axvspan(0, 3, color="tab:red", alpha=0.07, lw=0)
-    ax.axvspan(3, 6, color="tab:orange", alpha=0.07, lw=0)
-    ax.axvspan(6, 15, color="tab:blue", alpha=0.05, lw=0)
+#: The seed's regimes against H/2a: (start, end, colour, alpha, legend label).
+REGIMES = (
+    (0.0, 3.0, "tab:red", 0.07, "seed: sharp rise (H/2a < 3)"),
+    (3.0, 6.0, "tab:orange", 0.07, "seed: oscillations (3-6)"),
+    (6.0, 15.0, "tab:blue", 0.05, "seed: drop below bulk (6-15)"),
+)
+
+
+def gap_range(rows) -> tuple[float, float]:
+    """The x range of every figure against H/2a: 0 to 1.08 times the largest confined gap."""
+    gaps = [r["gap"] for r in rows if not r["bulk"] and r.get("gap") is not None]
+    return 0.0, 1.08 * max(gaps, default=6.0)
+
+
+def _gap_axis(ax, rows) -> None:
+    """Shade the seed's regimes inside the common gap range, labelled for the legend."""
+    lo, hi = gap_range(rows)
+    for start, end, color, alpha, label in REGIMES:
+        if start < hi:
+            ax.axvspan(start, min(end, hi), color=color, alpha=alpha, lw=0, label=label)
+    ax.set_xlim(lo, hi)
 
 
 def _save(fig, out_dir, name, synthetic) -> str:
@@ -92,15 +111,14 @@ def fig_viscosity_vs_gap(rows, out_dir):
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    _regimes(ax)
+    _gap_axis(ax, rows)
     _errorbar(ax, g, y, e, fmt="s-", color="tab:red", label="LRD (this code)")
     ax.axhline(1.0, ls="--", color="gray", label="bulk")
     ax.set_xlabel("H / 2a")
     ax.set_ylabel(r"$|\eta^*| / \eta_{bulk}$")
-    ax.set_xlim(0, max(g.max() * 1.08, 6.5))
     r0 = _series(rows, s)[0]
     ax.set_title(A.label_of(r0["phi"], r0["r"]))
-    ax.legend(frameon=False)
+    ax.legend(frameon=False, fontsize=7)
     return _save(fig, out_dir, "viscosity_vs_gap", any(r["synthetic"] for r in rows))
 
 
@@ -111,11 +129,12 @@ def fig_xi_vs_gap(rows, out_dir):
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    _regimes(ax)
+    _gap_axis(ax, rows)
     _errorbar(ax, g, y, e, fmt="o-", color="tab:purple")
     ax.set_xlabel("H / 2a")
     ax.set_ylabel(r"layering order $\xi$")
     ax.set_ylim(-0.05, 1.05)
+    ax.legend(frameon=False, fontsize=7)
     return _save(fig, out_dir, "xi_vs_gap", any(r["synthetic"] for r in rows))
 
 
@@ -153,23 +172,29 @@ def fig_viscosity_vs_xi(rows, out_dir):
 
 
 def fig_hydro_contact_vs_gap(rows, out_dir):
-    """Total, hydrodynamic and contact parts over the total bulk |eta*| against H/2a."""
+    """Total, hydrodynamic and contact parts over the total bulk |eta*| against H/2a.
+
+    Each curve is the magnitude of a complex viscosity: |eta*_H| and |eta*_C| need not
+    add up to |eta*| = |eta*_H + eta*_C| (their phases differ); the figure says so.
+    """
     s = _series(rows, main_series(rows))
     g, y, e = _xy(s, "eta_rel")
     if g.size == 0:
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    _regimes(ax)
+    _gap_axis(ax, rows)
     _errorbar(ax, g, y, e, fmt="s-", color="tab:red", label="total")
-    for key, c, lab in (("hydro_rel", "goldenrod", "hydrodynamic"),
-                        ("contact_rel", "hotpink", "short-range repulsion")):  # fmt: skip
+    parts = (("hydro_rel", "goldenrod", r"hydrodynamic $|\eta^*_H|$"),
+             ("contact_rel", "hotpink", r"short-range repulsion $|\eta^*_C|$"))  # fmt: skip
+    for key, c, lab in parts:
         gg, yy, ee = _xy(s, key)
         if gg.size:
             _errorbar(ax, gg, yy, ee, fmt="o-", color=c, label=lab)
     ax.set_xlabel("H / 2a")
-    ax.set_ylabel(r"$\eta / \eta_{bulk}$ (total bulk)")
-    ax.legend(frameon=False, fontsize=8)
+    ax.set_ylabel(r"$|\eta^*| / |\eta^*_{bulk}|$ (total bulk)")
+    ax.set_title("magnitudes of complex parts: they need not add up to the total", fontsize=8)
+    ax.legend(frameon=False, fontsize=7)
     return _save(fig, out_dir, "hydro_contact_vs_gap", any(r["synthetic"] for r in rows))
 
 
@@ -180,10 +205,11 @@ def fig_bridges_vs_gap(rows, out_dir):
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    _regimes(ax)
+    _gap_axis(ax, rows)
     _errorbar(ax, g, y, e, fmt="D-", color="tab:green")
     ax.set_xlabel("H / 2a")
     ax.set_ylabel("system-spanning bridges per frame")
+    ax.legend(frameon=False, fontsize=7)
     return _save(fig, out_dir, "bridges_vs_gap", any(r["synthetic"] for r in rows))
 
 
@@ -219,25 +245,27 @@ def _by_series(rows, keep):
     return out
 
 
-def _compare(rows, out_dir, name, keep, title):
+def _compare(rows, out_dir, name, keep, title, label=None):
+    """Series that ``keep`` selects, labelled ``label(phi, r)`` (default: phi and r)."""
+    label = label or A.label_of
     groups = _by_series(rows, keep)
     if len(groups) < 1:
         return None
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    _regimes(ax)
+    _gap_axis(ax, rows)
     markers = "so^Dv<>"
     for i, (_, rs) in enumerate(
         sorted(groups.items(), key=lambda kv: (kv[1][0]["phi"], kv[1][0]["r"]))
     ):
         g, y, e = _xy(rs, "eta_rel")
         _errorbar(ax, g, y, e, fmt=markers[i % len(markers)] + "-",
-                  label=A.label_of(rs[0]["phi"], rs[0]["r"]))  # fmt: skip
+                  label=label(rs[0]["phi"], rs[0]["r"]))  # fmt: skip
     ax.axhline(1.0, ls="--", color="gray")
     ax.set_xlabel("H / 2a")
     ax.set_ylabel(r"$|\eta^*| / \eta_{bulk}$")
     ax.set_title(title)
-    ax.legend(frameon=False, fontsize=8)
+    ax.legend(frameon=False, fontsize=7)
     return _save(fig, out_dir, name, any(r["synthetic"] for r in rows))
 
 
@@ -248,6 +276,10 @@ def fig_phi_comparison(rows, out_dir):
     )
 
 
+def _ratio_label(phi, r) -> str:
+    return "r = 0 (monodisperse)" if not r else f"r = {r:g}"
+
+
 def fig_bidisperse(rows, out_dir):
     """Series at phi = 0.52 for every small:large number ratio r (seed: 0, 1, 3)."""
     return _compare(
@@ -256,6 +288,7 @@ def fig_bidisperse(rows, out_dir):
         "bidisperse",
         lambda r: abs(r["phi"] - 0.52) < 1e-9,
         "bidisperse 2 um / 1.3 um, phi = 0.52",
+        label=_ratio_label,
     )
 
 
@@ -281,25 +314,32 @@ def fig_hydrodynamic_viscosity_vs_gap(rows, out_dir):
     if not any(xy[0].size for k, xy, *_ in data if k in ("lr_hydro", "sd_eta")):
         return None
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    _regimes(ax)
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _gap_axis(ax, rows)
     for _, (g, y, e), fmt, c, lab in data:
         if g.size:
             _errorbar(ax, g, y, e, fmt=fmt, color=c, label=lab)
     main = main_series(rows)
     bulk = [r for r in rows if r["bulk"] and r["series"] == main]
+    lows, highs = [], []
+    for _, (_g, y, e), *_ in data:
+        e = np.where(np.isfinite(e), e, 0.0)
+        lows += list(y - e)
+        highs += list(y + e)
     for key, c, lab in (("lr_hydro", "goldenrod", "LR bulk"), ("sd_eta", "tab:blue", "SD bulk")):
         if bulk and bulk[0].get(key) is not None:
             ax.axhline(bulk[0][key], ls="--", color=c, lw=1, label=lab)
+            lows.append(bulk[0][key])
+            highs.append(bulk[0][key])
     ax.set_xlabel("H / 2a")
     ax.set_ylabel(r"hydrodynamic viscosity $\eta_H / \eta_f$")
-    gmax = max(xy[0].max() for _, xy, *_ in data if xy[0].size)
-    ax.set_xlim(0, max(gmax * 1.08, 6.5))
-    _, top = ax.get_ylim()
-    ax.set_ylim(0, top * 1.6)  # room for the legend above the curves
+    # the y range fits the data (10 % margins); the legend goes outside, to the right
+    lo, hi = min(lows), max(highs)
+    pad = 0.1 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1.0)
+    ax.set_ylim(max(0.0, lo - pad), hi + pad)
     r0 = s[0]
     ax.set_title(A.label_of(r0["phi"], r0["r"]))
-    ax.legend(frameon=False, fontsize=7, loc="upper left")
+    ax.legend(frameon=False, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return _save(fig, out_dir, "hydrodynamic_viscosity_vs_gap", any(r["synthetic"] for r in rows))
 
 

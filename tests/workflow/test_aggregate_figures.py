@@ -137,3 +137,73 @@ def test_cross_section_gaps_are_commensurate_and_incommensurate():
     assert inc == [2.5, 3.5]
     assert F.pick_cross_section_gaps([2.0, 6.0]) == ([], [])
     assert F.pick_cross_section_gaps([3.0, 3.9]) == ([3.0, 3.9], [])  # 3.9 is near 4
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """Keep the figures that F draws open: {name: figure}."""
+    figs = {}
+
+    def keep(fig, out_dir, name, synthetic):
+        figs[name] = fig
+        return name + ".png"
+
+    monkeypatch.setattr(F, "_save", keep)
+    yield figs
+    import matplotlib.pyplot as plt
+
+    for fig in figs.values():
+        plt.close(fig)
+
+
+def study_rows(gaps=(2.0, 3.0, 4.0, 6.0)):
+    recs = [rec("m", None, 10.0)]
+    recs += [rec("m", g, 6.0 + g, xi=0.5, bridges=1.0) for g in gaps]
+    for r_ in (1.0, 3.0):
+        recs += [rec(f"b{r_}", None, 9.0, r=r_), rec(f"b{r_}", 2.0, 10.0, r=r_)]
+    return A.summarize(recs)
+
+
+GAP_FIGURES = ("viscosity_vs_gap", "xi_vs_gap", "hydro_contact_vs_gap", "bridges_vs_gap",
+               "phi_comparison", "bidisperse", "hydrodynamic_viscosity_vs_gap")  # fmt: skip
+
+
+def legend_texts(fig):
+    return [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+
+
+def test_gap_figures_share_one_x_range_and_name_the_regimes(tmp_path, drawn):
+    # issue 15: data ending at H/2a = 6 leave no empty 6-15 range, every figure the same
+    rows = study_rows()
+    for name in GAP_FIGURES:
+        getattr(F, "fig_" + name)(rows, str(tmp_path))
+    ranges = {name: drawn[name].axes[0].get_xlim() for name in GAP_FIGURES}
+    assert len(set(ranges.values())) == 1, ranges
+    lo, hi = ranges["xi_vs_gap"]
+    assert lo == 0 and 6.0 < hi < 7.0
+    for name in GAP_FIGURES:
+        texts = legend_texts(drawn[name])
+        assert any("oscillations" in t for t in texts), (name, texts)
+
+
+def test_figure_labels_say_what_is_drawn(tmp_path, drawn):
+    rows = study_rows()
+    F.fig_bidisperse(rows, str(tmp_path))
+    assert legend_texts(drawn["bidisperse"])[-3:] == ["r = 0 (monodisperse)", "r = 1", "r = 3"]
+    F.fig_hydro_contact_vs_gap(rows, str(tmp_path))
+    assert "magnitudes" in drawn["hydro_contact_vs_gap"].axes[0].get_title()
+
+
+def test_hydrodynamic_viscosity_y_range_fits_the_data(tmp_path, drawn):
+    rows = study_rows()
+    F.fig_hydrodynamic_viscosity_vs_gap(rows, str(tmp_path))
+    keys = ("lr_hydro", "sd_eta", "sd_eta_lr_frozen")
+    rows_m = [r for r in rows if r["series"] == "m"]
+    values = [r[k] + (r.get(k + "_err") or 0.0) for r in rows_m
+              for k in keys if r.get(k) is not None]  # fmt: skip
+    low = [r[k] - (r.get(k + "_err") or 0.0) for r in rows_m
+           for k in keys if r.get(k) is not None]  # fmt: skip
+    y0, y1 = drawn["hydrodynamic_viscosity_vs_gap"].axes[0].get_ylim()
+    span = max(values) - min(low)
+    assert max(values) < y1 <= max(values) + 0.15 * span
+    assert min(low) - 0.15 * span <= y0 < min(low)
