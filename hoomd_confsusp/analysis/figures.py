@@ -119,6 +119,11 @@ def plot_layer_maps(conf, labels, stripes, path, max_layers: int = 6) -> str:
     return os.fspath(path)
 
 
+def _count(n: int, noun: str) -> str:
+    """``"1 chain"``, ``"2 chains"``: a count with its noun in the right number."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def plot_bridges(conf, bridge_result, path) -> str:
     """x-y projection with the spanning clusters' contacts drawn."""
     plt = _plt()
@@ -145,8 +150,8 @@ def plot_bridges(conf, bridge_result, path) -> str:
     ax.set_xlabel("x / d (flow)")
     ax.set_ylabel("y / d (gradient)")
     ax.set_title(
-        f"bridges: {bridge_result.n_bridges} chains, "
-        f"{bridge_result.n_spanning_clusters} spanning clusters",
+        f"bridges: {_count(bridge_result.n_bridges, 'chain')}, "
+        f"{_count(bridge_result.n_spanning_clusters, 'spanning cluster')}",
         fontsize=9,
     )
     fig.tight_layout()

@@ -23,3 +23,19 @@ def test_bridges_figure_with_spanning_cluster(tmp_path):
     assert fa.bridges.n_bridges > 0
     figures.plot_bridges(c, fa.bridges, tmp_path / "b.png")
     assert (tmp_path / "b.png").stat().st_size > 1000
+
+
+def test_bridges_title_counts_in_the_right_number(tmp_path, monkeypatch):
+    # issue 15: "1 spanning clusters"
+    import matplotlib.pyplot as plt
+
+    c = synthetic.layered_crystal(2, nx=6, nz=6)
+    fa = analyze_frame(c)
+    assert fa.bridges.n_spanning_clusters == 1 and fa.bridges.n_bridges > 1
+    monkeypatch.setattr(plt, "close", lambda fig=None: None)  # keep the figure to read it
+    figures.plot_bridges(c, fa.bridges, tmp_path / "b.png")
+    fig = plt.gcf()
+    title = fig.axes[0].get_title()
+    monkeypatch.undo()
+    plt.close(fig)
+    assert title == f"bridges: {fa.bridges.n_bridges} chains, 1 spanning cluster"
