@@ -21,6 +21,9 @@ import sys
 #: two cores (see the notes of the workflow); ``--quick`` halves the work.
 DEMO_ARGS = {"L": 8.0, "cycles": 3}
 
+#: The lubrication-repulsion operations (``--lubrication-repulsion-first``).
+LR_OPERATIONS = ("build", "relax", "shear", "rheology", "structure")
+
 
 def add_parser(subparsers) -> None:
     """Register the ``demo`` subcommand."""
@@ -95,6 +98,13 @@ def add_parser(subparsers) -> None:
         action="store_true",
         help="skip the Brownian-dynamics + Stokesian-dynamics operations",
     )
+    p.add_argument(
+        "--lubrication-repulsion-first",
+        action="store_true",
+        help="run only build, relax, shear, rheology and structure now (every job's "
+        "lubrication-repulsion result first); brownian and stokesian stay pending for a "
+        "later run without this flag",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     p.set_defaults(func=run)
 
@@ -143,7 +153,9 @@ def run(args) -> int:
     print(f"confsusp demo: {len(jobs)} jobs in {root} ({procs} at a time)", file=sys.stderr)
     try:
         report = runner.run_study(root, processes=procs, engine=args.engine,
-                                  progress=not args.no_progress, jobs=jobs)  # fmt: skip
+                                  progress=not args.no_progress, jobs=jobs,
+                                  operations=LR_OPERATIONS if args.lubrication_repulsion_first
+                                  else None)  # fmt: skip
     except KeyboardInterrupt:
         print(f"\nconfsusp demo: interrupted; finished work is kept and no job is marked "
               f"failed: run `confsusp demo --out {args.out}` (same options) again to resume",

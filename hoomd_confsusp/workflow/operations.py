@@ -794,14 +794,35 @@ OPERATIONS = (
 )
 
 
-def pending_operations(job) -> list[str]:
-    """Names of the operations a job still needs (empty if complete or failed)."""
+#: Names of the operations, in order.
+OPERATION_NAMES = tuple(name for name, _, _ in OPERATIONS)
+
+
+def _selected(operations) -> tuple[str, ...]:
+    """The operations to run: all, or the named ones (checked) in their order."""
+    if operations is None:
+        return OPERATION_NAMES
+    unknown = sorted(set(operations) - set(OPERATION_NAMES))
+    if unknown:
+        raise ValueError(f"unknown operation(s) {', '.join(unknown)}; choose from "
+                         f"{', '.join(OPERATION_NAMES)}")  # fmt: skip
+    return tuple(n for n in OPERATION_NAMES if n in set(operations))
+
+
+def pending_operations(job, operations=None) -> list[str]:
+    """Names of the operations a job still needs (empty if complete or failed).
+
+    Args:
+        job: a signac job.
+        operations: consider only these operation names (None: all).
+    """
     if J.failed(job):
         return []
-    return [name for name, _, done in OPERATIONS if not done(job)]
+    keep = _selected(operations)
+    return [name for name, _, done in OPERATIONS if name in keep and not done(job)]
 
 
-def run_job(job, progress: bool = True, engine=None, on_operation=None) -> bool:
+def run_job(job, progress: bool = True, engine=None, on_operation=None, operations=None) -> bool:
     """Run every pending operation of one job in order; stop at the first failure.
 
     Args:
@@ -809,14 +830,19 @@ def run_job(job, progress: bool = True, engine=None, on_operation=None) -> bool:
         progress: show the engine's progress bar.
         engine: the shear engine (see :func:`resolve_engine`).
         on_operation: called as ``on_operation(job, name)`` after each operation.
+        operations: run only these operation names (None: all); each still needs the
+            products of the earlier ones, so name those too (``shear`` needs ``build``
+            and ``relax``). The others stay pending for a later call.
 
     Returns:
-        True if the job is complete afterwards, False if an operation failed.
+        True if the job is complete afterwards (with ``operations``: if those are done),
+        False if an operation failed.
     """
+    keep = _selected(operations)
     for name, op, done in OPERATIONS:
         if J.failed(job):
             return False
-        if done(job):
+        if done(job) or name not in keep:
             continue
         if name == "shear":
             op(job, progress=progress, engine=engine)
@@ -824,4 +850,8 @@ def run_job(job, progress: bool = True, engine=None, on_operation=None) -> bool:
             op(job)
         if on_operation is not None:
             on_operation(job, name)
-    return J.is_complete(job) and not J.failed(job)
+    if J.failed(job):
+        return False
+    if operations is not None:
+        return not pending_operations(job, operations)
+    return J.is_complete(job)

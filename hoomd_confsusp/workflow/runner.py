@@ -201,12 +201,12 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
         proc.join(timeout=10)
 
 
-def _worker(path: str, engine: str | None) -> tuple[str, bool, list[str]]:
+def _worker(path: str, engine: str | None, operations=None) -> tuple[str, bool, list[str]]:
     import signac
 
     job = signac.get_job(path)
-    before = ops.pending_operations(job)
-    ok = ops.run_job(job, progress=False, engine=engine)
+    before = ops.pending_operations(job, operations)
+    ok = ops.run_job(job, progress=False, engine=engine, operations=operations)
     return job.id, ok, before
 
 
@@ -234,6 +234,7 @@ def run_study(
     figures: bool = True,
     jobs=None,
     log=None,
+    operations=None,
 ) -> StudyReport:
     """Run every pending operation of every job of the project at ``root``, then figures.
 
@@ -247,6 +248,9 @@ def run_study(
         figures: draw the aggregate figures afterwards.
         jobs: restrict to these jobs (default: all).
         log: callable for messages (default: print to stderr).
+        operations: run only these operation names (for example the
+            lubrication-repulsion ones, leaving ``brownian`` and ``stokesian`` for
+            later); None runs all.
 
     Returns:
         A :class:`StudyReport`.
@@ -267,13 +271,13 @@ def run_study(
         for p in report.problems:
             log(f"confsusp: skipping {p}")
     jobs = sorted(jobs, key=_job_cost)
-    todo = [j for j in jobs if ops.pending_operations(j)]
+    todo = [j for j in jobs if ops.pending_operations(j, operations)]
     for j in jobs:
         if J.failed(j):
             rec = J.read_error(j) or {}
             report.failed[j.id] = rec.get("message", "failed earlier")
             log(f"confsusp: not retrying {rec.get('message', j.id)} (clear with --retry-failed)")
-        elif not ops.pending_operations(j):
+        elif not ops.pending_operations(j, operations):
             report.skipped.append(j.id)
     bar = tqdm(total=len(todo), desc="jobs", unit="job", disable=not progress or not todo,
                position=0)  # fmt: skip
@@ -281,13 +285,13 @@ def run_study(
         if processes <= 1 or len(todo) <= 1:
             for job in todo:
                 bar.set_postfix_str(J.describe(job)[4:40])
-                ok = ops.run_job(job, progress=progress, engine=engine)
+                ok = ops.run_job(job, progress=progress, engine=engine, operations=operations)
                 _tally(report, job, ok)
                 bar.update()
         else:
             if callable(engine):
                 raise ValueError("with processes > 1 give the engine as 'module:function'")
-            _run_pool(todo, processes, engine, report, bar)
+            _run_pool(todo, processes, engine, report, bar, operations)
     finally:
         bar.close()
     if figures:
@@ -302,11 +306,11 @@ def run_study(
     return report
 
 
-def _run_pool(todo, processes, engine, report, bar) -> None:
+def _run_pool(todo, processes, engine, report, bar, operations=None) -> None:
     """Run the jobs ``todo`` in ``processes`` worker processes; stop them on Ctrl-C."""
     with ProcessPoolExecutor(max_workers=processes, initializer=_ignore_sigint) as pool:
         try:
-            futs = {pool.submit(_worker, j.path, engine): j for j in todo}
+            futs = {pool.submit(_worker, j.path, engine, operations): j for j in todo}
             for fut in as_completed(futs):
                 job = futs[fut]
                 try:

@@ -75,6 +75,23 @@ def test_run_job_runs_every_operation_once(tmp_path, counting_engine):
     assert len(counting_engine) == 1
 
 
+def test_lubrication_repulsion_operations_first_leave_the_rest_pending(tmp_path, counting_engine):
+    _, jobs = tiny_study(tmp_path)
+    job = next(j for j in jobs if j.sp["gap"] == 2.0)
+    lr = ("build", "relax", "shear", "rheology", "structure")
+    assert ops.run_job(job, progress=False, operations=lr)
+    assert ops.pending_operations(job, lr) == []
+    assert ops.pending_operations(job) == ["brownian", "stokesian"]
+    assert not job.isfile(J.BROWNIAN_DONE_FILE)
+    report = runner.run_study(job.project.path, jobs=[job], progress=False, figures=False,
+                              operations=lr)  # fmt: skip
+    assert report.skipped == [job.id] and not report.completed
+    assert ops.run_job(job, progress=False)  # the later run finishes the job
+    assert ops.pending_operations(job) == [] and len(counting_engine) == 1
+    with pytest.raises(ValueError, match="unknown operation.*shaer"):
+        ops.pending_operations(job, ["shaer"])
+
+
 def test_bulk_job_gets_a_not_applicable_structure_record(tmp_path, counting_engine):
     _, jobs = tiny_study(tmp_path)
     job = next(j for j in jobs if j.sp["gap"] is None)
