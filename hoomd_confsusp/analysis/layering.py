@@ -18,10 +18,18 @@ one empty bin beyond each wall:
    peak, stopping at a higher peak (the topographic prominence base with a
    window, ``wlen``); ``f_min^i`` is that base and ``f_max^i`` the peak count;
 3. a candidate is a significant peak when its prominence exceeds ``n_sigma``
-   (default 5) Poisson standard deviations of the difference,
-   ``f_max - f_min >= n_sigma sqrt(f_max + f_min)``. For a flat profile the
-   largest noise prominence is about 3 to 4.5 sigma (measured for 500 to 20000
-   particles in 150 bins), so spurious peaks are rare.
+   (default 5) Poisson standard deviations of the difference, either in its own
+   bin, ``f_max - f_min >= n_sigma sqrt(f_max + f_min)`` (a sharp peak, e.g. at
+   a wall), or summed over the ``w`` bins centred on it (``peak_width``, default
+   0.2 d_max: 3 bins of the default width, about the width of a layer),
+   ``F - w f_min >= n_sigma sqrt(F + w^2 f_min)`` with ``F`` their count (a broad
+   one). The sum matters for pooled histograms of small cells: the demo's
+   H/2a = 6 histogram (95 spheres, 10 frames) shows 7 peaks, of which the
+   single-bin test passes only 5 (the two weak interior peaks are at 4.4 and 4.6
+   sigma); summed over 3 bins the weakest is at 6.6 sigma. For a flat profile the
+   largest noise value is 3.6 to 4.3 sigma in one bin and 3.6 to 5.3 summed
+   over 3 (300 profiles each of 500, 2000 and 20000 particles in 148 bins; above
+   5 in at most 0.7 % of them), so spurious peaks are rare.
 
 If no peak is significant, xi = 0 (homogeneous). The window keeps a single
 noise spike in a flat fluid from being compared with the empty bins at the
@@ -89,6 +97,7 @@ def find_layer_peaks(
     min_separation: float = 0.5,
     window: float = 1.0,
     n_sigma: float = 5.0,
+    peak_width: float = 0.2,
 ):
     """Significant peaks of a height histogram (see the module description).
 
@@ -99,6 +108,9 @@ def find_layer_peaks(
         min_separation: smallest peak distance, in units of d_max.
         window: prominence window half-width, in units of d_max.
         n_sigma: significance threshold in Poisson standard deviations.
+        peak_width: width over which a peak's counts are summed for the
+            significance test, in units of d_max (rounded to an odd number of
+            bins, at least 1; one bin gives the single-bin test).
 
     Returns:
         ``(index, f_max, f_min)``: bin indices of the peaks and their counts and
@@ -114,8 +126,12 @@ def find_layer_peaks(
     h = padded[idx]
     prom = props["prominences"]
     base = h - prom
-    keep = prom >= n_sigma * np.sqrt(np.maximum(h + base, 1e-300))
-    keep &= prom > 0
+    w = max(1, int(round(peak_width * reference_diameter / bin_width)))
+    w += 1 - w % 2  # odd: the window is centred on the peak
+    summed = np.convolve(padded, np.ones(w), mode="same")[idx]
+    sharp = prom >= n_sigma * np.sqrt(np.maximum(h + base, 1e-300))
+    broad = summed - w * base >= n_sigma * np.sqrt(np.maximum(summed + w * w * base, 1e-300))
+    keep = (sharp | broad) & (prom > 0)
     return idx[keep] - 1, h[keep], base[keep]
 
 
@@ -126,6 +142,7 @@ def layering_order(
     window: float = 1.0,
     n_sigma: float = 5.0,
     half_width: float = 0.5,
+    peak_width: float = 0.2,
     **overrides,
 ) -> LayeringResult:
     """Layering order parameter xi of the total suspension profile.
@@ -137,6 +154,7 @@ def layering_order(
         window: prominence window half-width in d_max.
         n_sigma: peak significance threshold (Poisson sigmas).
         half_width: largest distance of a layer member from its peak, in d_max.
+        peak_width: width of the significance test's sum, in d_max.
         **overrides: passed to ``as_configuration``.
 
     Returns:
@@ -148,7 +166,7 @@ def layering_order(
         prof = density_profile(system, bin_width=bin_width, **overrides)
     c = prof.counts["all"]
     idx, fmax, fmin = find_layer_peaks(
-        c, prof.bin_width, prof.reference_diameter, min_separation, window, n_sigma
+        c, prof.bin_width, prof.reference_diameter, min_separation, window, n_sigma, peak_width
     )
     xi = float(1.0 - np.mean(fmin / fmax)) if idx.size else 0.0
     hw = half_width * prof.reference_diameter

@@ -49,3 +49,28 @@ def test_wall_peaks_of_a_fluid_compare_with_the_interior():
 def test_bad_counts():
     with pytest.raises(ValueError):
         find_layer_peaks(np.array([1.0, np.nan]), 0.1, 1.0)
+
+
+# normalised bin heights read off the demo's pooled y-histogram at H/2a = 6 (95 spheres,
+# 10 frames, bins of 0.0675 d from y = 0.47 d): 7 visible peaks, at about 0.5, 1.4, 2.0,
+# 2.8, 3.75, 4.6 and 5.5 diameters
+DEMO_H6 = [0.67, 0.41, 0.24, 0.10, 0.12, 0.06, 0.04, 0.00, 0.03, 0.13, 0.11, 0.10, 0.25,
+           0.26, 0.15, 0.08, 0.04, 0.01, 0.06, 0.06, 0.17, 0.26, 0.17, 0.29, 0.21, 0.15,
+           0.05, 0.01, 0.10, 0.04, 0.03, 0.05, 0.08, 0.20, 0.39, 0.39, 0.26, 0.10, 0.03,
+           0.00, 0.03, 0.03, 0.02, 0.05, 0.07, 0.04, 0.13, 0.40, 0.50, 0.32, 0.16, 0.05,
+           0.02, 0.00, 0.00, 0.00, 0.00, 0.00, 0.02, 0.10, 0.03, 0.40, 0.63, 0.41, 0.10,
+           0.04, 0.02, 0.02, 0.00, 0.00, 0.00, 0.00, 0.00, 0.02, 0.19, 0.57, 1.00]  # fmt: skip
+
+
+def test_pooled_profile_with_seven_visible_peaks_has_seven_layers():
+    # issue 15: n_layers = 5 at H/2a = 6 where the histogram shows about 7 peaks; a
+    # single-bin significance test passes only 5 (the weak interior ones at 4.4, 4.6 sigma)
+    shape = np.zeros(89)
+    shape[7 : 7 + len(DEMO_H6)] = DEMO_H6
+    counts = np.round(shape * 950 / shape.sum())
+    idx, fmax, fmin = find_layer_peaks(counts, 0.0675, 1.0)
+    heights = (idx + 0.5) * 0.0675
+    assert len(idx) == 7, heights
+    assert np.allclose(heights, [0.5, 1.4, 2.0, 2.8, 3.75, 4.6, 5.5], atol=0.2)
+    # the single-bin test alone finds the 5 strong ones
+    assert len(find_layer_peaks(counts, 0.0675, 1.0, peak_width=0.0675)[0]) == 5
