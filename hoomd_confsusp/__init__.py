@@ -4,7 +4,7 @@ The package has one physics core (``plugin_src/core``, header-only C++17) driven
 an embedded engine (the compiled module ``hoomd_confsusp._core``) and, optionally,
 by a HOOMD-blue component. The Python API takes and returns numpy arrays.
 
-Units follow ``DESIGN.md``: lengths in units of the reference radius ``a``, the
+Units follow ``docs/physics.md``: lengths in units of the reference radius ``a``, the
 solvent viscosity ``eta_f`` and, for non-Brownian runs, the time ``1/gammadot``.
 """
 

@@ -33,7 +33,7 @@ from hoomd_confsusp.box import Box
 from hoomd_confsusp.contact import ContactModel
 from hoomd_confsusp.lubrication import LubricationModel
 
-# Names of the logged quantities under ``log/`` in GSD files (DESIGN.md section 5): the
+# Names of the logged quantities under ``log/`` in GSD files (docs/design.md section 5): the
 # same as the embedded engine's (``hoomd_confsusp.shear``, ``LOG_PREFIX + name``).
 LOG_TIME = "confsusp/time"
 LOG_STEP = "confsusp/step"

@@ -1,4 +1,4 @@
-"""Structure analysis of confined suspensions with freud (``DESIGN.md`` section 4).
+"""Structure analysis of confined suspensions with freud (``docs/design.md`` section 4).
 
 Every function reads a GSD frame (``gsd.hoomd.Frame``), a
 :class:`~hoomd_confsusp.analysis.frames.Configuration`, or numpy arrays plus a

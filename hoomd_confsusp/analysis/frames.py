@@ -3,7 +3,7 @@
 Every analysis function in :mod:`hoomd_confsusp.analysis` accepts a
 :class:`Configuration`, a ``gsd.hoomd.Frame``, or anything
 :func:`as_configuration` understands. This module is the single place where
-the project's GSD conventions (``DESIGN.md`` section 5) are interpreted:
+the project's GSD conventions (``docs/design.md`` section 5) are interpreted:
 
 * the box is periodic in x (flow) and z (vorticity); the walls are normal to y
   (gradient). A box with tilt factors or a 2D box is not a slab and is refused;

@@ -3,7 +3,7 @@
 The seed's configuration generator for Stokesian dynamics: overdamped Brownian dynamics
 with a Stokes drag, the Heyes-Melrose hard-sphere rule, the force-shifted LJ walls, and the
 compression + oscillatory-shear protocol. See :mod:`.integrator`, :mod:`.protocol`,
-:mod:`.runner` and ``DESIGN.md`` section 3.4.
+:mod:`.runner` and ``docs/design.md`` section 3.4.
 """
 
 from hoomd_confsusp.brownian.integrator import (

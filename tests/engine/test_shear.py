@@ -54,7 +54,7 @@ def test_wall_stress_equals_pair_stress_and_split_adds_up(tmp_path):
 
 
 def test_wall_traction_equals_pair_stress_when_the_drag_is_negligible(tmp_path):
-    # DESIGN 6.3: with walls that lubricate and a vanishing one-body drag, the walls carry
+    # docs/design.md 6.3: with walls that lubricate and a vanishing one-body drag, the walls carry
     # the whole particle stress: mean over the run and sample by sample
     spec = small_spec(protocol=OscillatoryShear(cycles=0.5),
                       integrator=Overdamped(max_displacement=5e-3, max_strain_step=1e-2,
