@@ -43,7 +43,8 @@ def test_singular_part_yc12(lam):
 
 
 def test_xa11_equal_spheres_within_o1_constant():
-    # docs/design.md / tests/data/README.md: the asymptotic form matches X^A_11 to 0.4 % at s' = 2.001
+    # docs/design.md, tests/data/README.md: the asymptotic form matches X^A_11 to 0.4 %
+    # at s' = 2.001
     r = rows(TABLE, 1.0, gamma=0)
     k = np.argmin(np.abs(r["s_dash"] - 2.001))
     exact = r["XA"][k]
