@@ -36,6 +36,19 @@ SCHEMA_VERSION = 1
 #: ``"auto"`` solver then uses Cholesky.
 DEFAULT_SELF_DRAG = 0.01
 
+#: Largest ``Overdamped.max_strain_step`` the accuracy check allows. Measured on a
+#: confined cell (H/2a = 2.5, phi = 0.52, 6a x 6a lubricating rough walls, 22 spheres, two
+#: cycles at gamma0 = 1, the second analysed, self_drag 0.01): |eta*| = 4.31 with steps of
+#: 1e-3, 4.44 / 4.40 with 4e-3 / 1e-2 (within 3.1 %), 3.69 / 3.84 / 3.49 with 0.02 / 0.03 /
+#: 0.1 (11 to 19 % low; above about 0.03 the sampling interval caps the step).
+ACCURATE_MAX_STRAIN_STEP = 1e-2
+#: Largest ``Overdamped.max_displacement`` [a] the accuracy check allows: a fifth of the
+#: lubrication range h_max = 0.1 a_ij (0.05 a for equal spheres), so that one step does not
+#: jump through the near field. In the cell above a displacement step of 0.5 a with strain
+#: steps of 1e-3 or 1e-2 gave |eta*| within 1 % of the reference (the strain step bound
+#: the step there); a cell with faster non-affine motion is bound by this one.
+ACCURATE_MAX_DISPLACEMENT = 1e-2
+
 
 @dataclasses.dataclass(frozen=True)
 class Species:
@@ -205,6 +218,12 @@ class Overdamped:
     suspension velocities (wall particles carry their prescribed velocity), with Z the
     isolated-sphere Stokes drag ``self_drag * (6 pi eta a, 8 pi eta a^3)`` relative to the
     linear profile U_inf between the walls, then advances positions.
+
+    Each step is the shorter of ``max_displacement / max|U - U_inf|`` and
+    ``max_strain_step / |gammadot|``. Runs with steps above
+    :data:`ACCURATE_MAX_STRAIN_STEP` or :data:`ACCURATE_MAX_DISPLACEMENT` (both 0.01)
+    warn in ``summary.json`` and on stderr: the accuracy check found |eta*| within 3.1 %
+    of a 1e-3 reference up to 0.01 and 11 to 19 % low at 0.02 to 0.1.
 
     Attributes:
         max_displacement: largest non-affine displacement per step [a] (sets dt).

@@ -42,6 +42,7 @@ import json
 import math
 import os
 import pathlib
+import sys
 import time
 import zipfile
 
@@ -55,7 +56,14 @@ from hoomd_confsusp.box import Box
 from hoomd_confsusp.cell import Cell, build_cell
 from hoomd_confsusp.forces import compute_forces, resistance_matrix
 from hoomd_confsusp.io import atomic_write_bytes, atomic_write_json
-from hoomd_confsusp.models import Inertial, OscillatoryShear, ShearCellSpec
+from hoomd_confsusp.models import (
+    ACCURATE_MAX_DISPLACEMENT,
+    ACCURATE_MAX_STRAIN_STEP,
+    Inertial,
+    OscillatoryShear,
+    Overdamped,
+    ShearCellSpec,
+)
 from hoomd_confsusp.neighbors import neighbor_pairs
 from hoomd_confsusp.resistance import pair_resistance
 from hoomd_confsusp.rheology import complex_viscosity
@@ -793,6 +801,40 @@ def rheology_summary(spec: ShearCellSpec, log: dict[str, np.ndarray]) -> dict:
     return out
 
 
+def step_warnings(spec: ShearCellSpec) -> list[str]:
+    """Warnings for overdamped steps beyond what the accuracy check allows.
+
+    Args:
+        spec: the state point.
+
+    Returns:
+        One message per step parameter above :data:`~hoomd_confsusp.models.
+        ACCURATE_MAX_STRAIN_STEP` or :data:`~hoomd_confsusp.models.ACCURATE_MAX_DISPLACEMENT`
+        (empty for the inertial integrator, whose step follows from its stability).
+    """
+    integ = spec.integrator
+    if not isinstance(integ, Overdamped):
+        return []
+    out = []
+    if integ.max_strain_step > ACCURATE_MAX_STRAIN_STEP:
+        out.append(
+            f"integrator.max_strain_step = {integ.max_strain_step:g} exceeds "
+            f"{ACCURATE_MAX_STRAIN_STEP:g}, the largest step the accuracy check allows: on a "
+            "22-sphere cell at H/2a = 2.5, |eta*| was within 3.1 % of a 1e-3-step reference up "
+            "to 0.01 and 11 to 19 % low at 0.02 to 0.1; use --max-strain-step "
+            f"{ACCURATE_MAX_STRAIN_STEP:g} or less (default 0.001)"
+        )
+    if integ.max_displacement > ACCURATE_MAX_DISPLACEMENT:
+        out.append(
+            f"integrator.max_displacement = {integ.max_displacement:g} a exceeds "
+            f"{ACCURATE_MAX_DISPLACEMENT:g} a, a fifth of the lubrication range (0.05 a "
+            "between equal spheres): one step can jump through the near field; the accuracy "
+            "check covers steps up to 0.01 a; use --max-displacement "
+            f"{ACCURATE_MAX_DISPLACEMENT:g} or less (default 0.001)"
+        )
+    return out
+
+
 def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time=None) -> dict:
     """Run (or resume) one shear-cell simulation and write its outputs to ``out_dir``.
 
@@ -804,7 +846,8 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
 
     Returns:
         The summary dict (also written to ``summary.json``); ``completed`` is False if the
-        run stopped early.
+        run stopped early; ``warnings`` lists steps beyond the measured accuracy
+        (:func:`step_warnings`), which are also printed to stderr.
     """
     from tqdm.auto import tqdm
 
@@ -824,6 +867,9 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
     sim = ShearCell(spec)
     if not spec_path.exists():
         atomic_write_json(spec_path, spec.to_dict())
+    warnings = step_warnings(spec)
+    for message in warnings:
+        print(f"confsusp shear: warning: {message}", file=sys.stderr)
     traj, logf, ckpt = out / "trajectory.gsd", out / "log.gsd", out / "checkpoint.npz"
     n_frames = n_samples = 0
     # wall-clock seconds of the earlier segments of a resumed run (up to their checkpoint)
@@ -907,6 +953,7 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         "version": __version__,
         # the one-body drag fraction the run used (the API and CLI default is 0.01)
         "self_drag": spec.integrator.self_drag,
+        "warnings": warnings,
         "completed": completed,
         "n_particles": sim.n,
         "n_wall_particles": int(sum(w.n for w in sim.cell.walls)),

@@ -346,3 +346,22 @@ def test_unstable_explicit_integration_is_reported_not_silent():
     sim = ShearCell(spec)
     with pytest.raises(FloatingPointError, match="safety"):
         sim.advance(0.01)
+
+
+def test_steps_beyond_the_measured_accuracy_warn_in_the_summary_and_on_stderr(tmp_path, capsys):
+    # issue 15, bug 8: --max-displacement 0.5 --max-strain-step 0.5 ran without a word
+    tiny = dict(gap=1.5, phi=0.3, Lx=5.0, Lz=5.0, protocol=OscillatoryShear(cycles=0.05),
+                samples_per_cycle=40, frames_per_cycle=20)  # fmt: skip
+    big = Overdamped(max_displacement=0.5, max_strain_step=0.5)
+    summary = run_shear(ShearCellSpec(**tiny, integrator=big), tmp_path / "big", progress=False)
+    warnings = summary["warnings"]
+    assert len(warnings) == 2
+    assert "max_strain_step = 0.5" in warnings[0] and "0.01" in warnings[0]
+    assert "max_displacement = 0.5" in warnings[1]
+    assert json.loads((tmp_path / "big" / "summary.json").read_text())["warnings"] == warnings
+    err = capsys.readouterr().err
+    assert all(w in err for w in warnings)
+    fine = Overdamped(max_displacement=1e-2, max_strain_step=1e-2)
+    summary = run_shear(ShearCellSpec(**tiny, integrator=fine), tmp_path / "fine", progress=False)
+    assert summary["warnings"] == []
+    assert "max_strain_step" not in capsys.readouterr().err
