@@ -13,7 +13,7 @@ linear recurrences for the multipole amplitudes ``P_{npq}, V_{npq}, Q_{npq}``
 (``n`` the multipole order, ``p, q`` the powers of ``a_1`` and ``a_2``). The
 recurrences are those of Jeffrey & Onishi (1984) for ``X^A, Y^A, Y^B, X^C,
 Y^C`` and of Jeffrey (Phys. Fluids A 4, 16, 1992) for ``X^G, Y^G, Y^H, X^M,
-Y^M, Z^M``; the generic form used here is
+Y^M, Z^M``; the generic form used here is::
 
     P_{npq} = sum_{s=1}^{q} B_ns / (n+1) [ a1 P_{s,q-s,p-n+1} + a2 P_{s,q-s,p-n-1}
                                          + a3 V_{s,q-s-2,p-n+1} + a4 Q_{s,q-s-1,p-n+1} ],

@@ -4,10 +4,10 @@ A job's progress is read from files in its directory (never only from the job
 document), so that a corrupted document cannot stop ``status`` and so that row,
 which judges completion by products, sees the same state as signac-flow:
 
-======================  ===========  =============================================
+======================= ===========  =============================================
 file                    written by   meaning
-======================  ===========  =============================================
-``confsusp_build.json`` build       the validated state point and its geometry
+======================= ===========  =============================================
+``confsusp_build.json`` build        the validated state point and its geometry
 ``init.gsd``            relax        the engine's initial cell (packing + walls)
 ``trajectory.gsd``      shear        the engine's trajectory (HOOMD schema)
 ``summary.json``        shear        the engine's summary (rheology scalars)
@@ -19,7 +19,7 @@ file                    written by   meaning
 ``stokesian_partial..`` stokesian    frames evaluated so far (resume point)
 ``stokesian.json``      stokesian    SD viscosity per frame, mean and standard error
 ``confsusp_error.json`` any          the operation that failed, and why
-======================  ===========  =============================================
+======================= ===========  =============================================
 
 A failed operation writes ``confsusp_error.json``; every operation's
 precondition excludes failed jobs, so ``project.py run`` goes on with the other
