@@ -23,6 +23,7 @@ import dataclasses
 from collections.abc import Callable, Iterable
 
 from hoomd_confsusp.models import (
+    DEFAULT_SELF_DRAG,
     Inertial,
     OscillatoryShear,
     Overdamped,
@@ -138,7 +139,8 @@ def reduced_study(
     base = ShearCellSpec(
         gap=4.0, phi=0.52, Lx=float(L), Lz=float(L), wall=SEED_WALL,
         protocol=OscillatoryShear(gamma0=1.0, cycles=cycles, analysed_cycles=analysed),
-        integrator=Overdamped(max_displacement=max_step, max_strain_step=max_step),
+        integrator=Overdamped(max_displacement=max_step, max_strain_step=max_step,
+                              self_drag=DEFAULT_SELF_DRAG),
         frames_per_cycle=frames_per_cycle,
         samples_per_cycle=samples_per_cycle,
     )  # fmt: skip
@@ -171,9 +173,10 @@ MEDIUM_BULK_L = 12.0
 #: from 2.8 in cycle 1 to 1.1 in cycle 10 as the layers order under shear, so only the
 #: seed's own count makes the comparison like for like.
 MEDIUM_CYCLES = 10
-#: One-body drag fraction of the medium study's overdamped integrator, from the model
-#: fidelity check against the seed's inertial, drag-free model.
-MEDIUM_SELF_DRAG = 0.01
+#: One-body drag fraction of the medium study's overdamped integrator: the engine's
+#: default, which the model-fidelity check chose (it matches the seed's inertial,
+#: drag-free model; the full drag doubles the confined pair stress).
+MEDIUM_SELF_DRAG = DEFAULT_SELF_DRAG
 
 
 def medium_study(
