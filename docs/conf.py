@@ -23,6 +23,7 @@ extensions = [
     "sphinx.ext.napoleon",  # Google-style docstrings (Args:, Returns:, Attributes:)
     "sphinx.ext.mathjax",  # equations in docstrings and pages
     "sphinx.ext.viewcode",  # links to the highlighted source
+    "sphinxarg.ext",  # the command-line reference from the argparse parser
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
