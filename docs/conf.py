@@ -6,7 +6,9 @@ Build (from the repository root, after ``pip install ".[docs]"``)::
 """
 
 import importlib.metadata
+import pathlib
 import re
+import shutil
 
 project = "hoomd_confsusp"
 author = "hoomd_confsusp developers"
@@ -18,7 +20,7 @@ except importlib.metadata.PackageNotFoundError:  # building from a checkout with
 version = release
 
 extensions = [
-    "myst_parser",  # Markdown pages (physics.md, ...)
+    "myst_nb",  # Markdown pages (physics.md, ...) and the notebooks (myst-parser inside)
     "sphinx.ext.autodoc",  # the API reference from the docstrings
     "sphinx.ext.napoleon",  # Google-style docstrings (Args:, Returns:, Attributes:)
     "sphinx.ext.mathjax",  # equations in docstrings and pages
@@ -26,8 +28,15 @@ extensions = [
     "sphinxarg.ext",  # the command-line reference from the argparse parser
 ]
 
-source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build"]
+
+# The notebooks live in examples/; the build copies them into docs/notebooks/ (ignored by
+# git) and shows them as stored, without running them (tests/examples executes them).
+HERE = pathlib.Path(__file__).resolve().parent
+(HERE / "notebooks").mkdir(exist_ok=True)
+for _nb in sorted((HERE.parent / "examples").glob("*.ipynb")):
+    shutil.copy2(_nb, HERE / "notebooks" / _nb.name)
+nb_execution_mode = "off"
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
 

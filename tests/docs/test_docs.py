@@ -53,7 +53,7 @@ def test_every_public_module_is_documented():
 def test_docs_build_without_warnings(tmp_path):
     pytest.importorskip("sphinx", reason='pip install ".[docs]"')
     pytest.importorskip("furo", reason='pip install ".[docs]"')
-    pytest.importorskip("myst_parser", reason='pip install ".[docs]"')
+    pytest.importorskip("myst_nb", reason='pip install ".[docs]"')
     pytest.importorskip("sphinxarg", reason='pip install ".[docs]"')
     res = subprocess.run(
         [sys.executable, "-m", "sphinx", "-W", "-q", "-b", "html", str(DOCS), str(tmp_path)],
@@ -64,4 +64,5 @@ def test_docs_build_without_warnings(tmp_path):
     assert res.returncode == 0, res.stderr[-5000:]
     assert (tmp_path / "index.html").exists()
     assert (tmp_path / "api" / "analysis.html").exists()
+    assert (tmp_path / "notebooks" / "analysis.html").exists()  # the examples' notebooks
     assert "--wall-lubrication" in (tmp_path / "cli.html").read_text()  # the CLI reference
