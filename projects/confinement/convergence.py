@@ -23,6 +23,7 @@ Usage (from this folder; resumable: run it again to go on)::
     python convergence.py run --group fidelity --skip inertial
     python convergence.py run --group size cycles
     python convergence.py table          # -> convergence/convergence.csv, .md, figure
+    python convergence.py import medium  # finished runs -> the medium study's same jobs
 
 Runs live in ``convergence/runs/<name>/`` (not committed; the summaries and the table
 are). Set ``--model`` of the size and cycle groups with ``CONFSUSP_CONVERGENCE_DRAG``.
@@ -191,6 +192,44 @@ def cmd_run(args) -> int:
     return 0
 
 
+#: The files of a run that make a job's shear result (what run_shear resumes from).
+RUN_FILES = ("spec.json", "trajectory.gsd", "log.gsd", "checkpoint.npz", "summary.json")
+
+
+def cmd_import(args) -> int:
+    """Give a study's jobs the finished runs that have exactly their state point.
+
+    A 10-cycle run here at 16a is the same state point as a ``medium`` job; copying its
+    files into the job lets the job's shear operation finish from the checkpoint instead
+    of computing it again. Jobs that already have shear output are left alone.
+    """
+    import shutil
+
+    root = pathlib.Path(args.project).resolve()
+    jobs = {}
+    for sp_file in (root / "workspace").glob("*/signac_statepoint.json"):
+        jobs[json.dumps(json.loads(sp_file.read_text()), sort_keys=True)] = sp_file.parent
+    n = 0
+    for name in runs():
+        d = RUNS / name
+        if d.is_symlink() or not _done(name):
+            continue
+        key = json.dumps(json.loads((d / "spec.json").read_text()), sort_keys=True)
+        job = jobs.get(key)
+        if job is None or any((job / f).exists() for f in RUN_FILES):
+            continue
+        for f in RUN_FILES:
+            shutil.copyfile(d / f, job / f)
+        source = json.loads((d / "summary.json").read_text())
+        note = {"run": name, "folder": str(d), "wall_time_s": source.get("wall_time_s"),
+                "time": time.strftime("%Y-%m-%dT%H:%M:%S")}  # fmt: skip
+        (job / "imported_from.json").write_text(json.dumps(note, indent=2))
+        print(f"{name} -> {job.name}")
+        n += 1
+    print(f"imported {n} run(s) into {root}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
@@ -201,6 +240,9 @@ def main(argv=None) -> int:
     r.add_argument("--only", nargs="*", default=[], help="run names containing any of these")
     r.add_argument("--skip", nargs="*", default=[], help="skip names containing any of these")
     r.set_defaults(func=cmd_run)
+    i = sub.add_parser("import", help="copy finished runs into a study's matching jobs")
+    i.add_argument("project", help="the signac project folder (e.g. medium)")
+    i.set_defaults(func=cmd_import)
     t = sub.add_parser("table")
     t.set_defaults(func=lambda a: __import__("convergence_table").main())
     args = ap.parse_args(argv)

@@ -79,6 +79,10 @@ def job_costs(root: str) -> list[dict]:
             rec["shear_cpu_s"] = _checkpoint_cpu(os.path.join(d, "checkpoint.npz"))
         else:
             rec["state"] = "not started"
+        imported = _read(os.path.join(d, "imported_from.json"))
+        if imported:  # computed by a convergence run of the same state point
+            rec["shear_cpu_s"] = imported.get("wall_time_s")
+            rec["imported_from"] = imported.get("run")
         if os.path.isfile(os.path.join(d, J.ERROR_FILE)):
             rec["state"] = "failed"
         bd = _read(os.path.join(d, "brownian", "summary.json")) or {}
@@ -119,7 +123,7 @@ def main(argv=None) -> int:
     costs = job_costs(root)
     cols = ["job", "state", "gap", "phi", "r", "replica", "Lx", "cycles", "n_particles",
             "n_wall_particles", "steps", "shear_cpu_s", "peak_rss_mb", "brownian_s",
-            "stokesian_s"]  # fmt: skip
+            "stokesian_s", "imported_from"]  # fmt: skip
     with open(os.path.join(args.out, "costs.csv"), "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
