@@ -49,6 +49,7 @@ class Packing:
         gap_min: smallest surface gap between two spheres, or between a sphere and a
             slab's wall [a] (at least ``tolerance * a_min``; infinite when no two
             surfaces are closer than ``0.3 a_min``, the relaxation's neighbour skin).
+        attempt: which random insertion succeeded (0: the one drawn from ``seed``).
     """
 
     positions: np.ndarray
@@ -58,6 +59,7 @@ class Packing:
     overlap_max: float
     iterations: int
     gap_min: float = float("inf")
+    attempt: int = 0
 
 
 def _clip_to_walls(pos: np.ndarray, rad: np.ndarray, box: Box) -> None:
@@ -100,6 +102,7 @@ def random_packing(
     seed: int = 0,
     tolerance: float = 1e-4,
     max_iterations: int = 20000,
+    attempts: int = 4,
 ) -> Packing:
     """Place spheres of the given radii at random in ``box`` without overlaps.
 
@@ -115,7 +118,11 @@ def random_packing(
         tolerance: relative inflation of the radii in the last stage and the largest
             overlap it accepts, in units of the smallest radius; the smallest surface gap
             of the result is ``tolerance * a_min`` or more.
-        max_iterations: give up after this many relaxation steps.
+        max_iterations: give up on a stage after this many relaxation steps.
+        attempts: random insertions tried before giving up: near jamming (phi = 0.52 at
+            H/2a = 2.25, for example) one insertion in a few jams; the first uses
+            ``seed`` itself, the k-th the seed sequence ``[seed, k]``
+            (:attr:`Packing.attempt` says which succeeded).
 
     Returns:
         A :class:`Packing`.
@@ -125,7 +132,6 @@ def random_packing(
             sphere) or the relaxation does not converge.
     """
     rad = _validate.as_radii("radii", radii)
-    n = rad.size
     phi = float(np.sum(4.0 / 3.0 * np.pi * rad**3) / box.volume)
     if phi >= 0.64:
         raise ValueError(
@@ -137,9 +143,38 @@ def random_packing(
             f"box.Ly: the gap {box.Ly} is smaller than the largest diameter "
             f"{2 * rad.max()}; widen the gap"
         )
-    rng = np.random.default_rng(seed)
-    pos = rng.uniform(-0.5, 0.5, (n, 3)) * np.array([box.Lx, box.Ly, box.Lz])
     tol = tolerance * rad.min()
+    failure = None
+    for attempt in range(max(1, int(attempts))):
+        # attempt 0 keeps the packings of earlier versions; later ones redraw the insertion
+        rng = np.random.default_rng(seed if attempt == 0 else [seed, attempt])
+        try:
+            pos, iterations = _grow(rng, rad, box, phi, tolerance, tol, max_iterations)
+            break
+        except _Jammed as err:
+            failure = err
+    else:
+        raise ValueError(
+            f"random_packing: {failure} (in each of {max(1, int(attempts))} random "
+            f"insertions); phi = {phi:.3f} is too close to jamming for this geometry "
+            "(narrow gaps between whole numbers of layers hold less): lower phi, change "
+            "the gap, or enlarge the box"
+        )
+    for ax, L in ((0, box.Lx), (2, box.Lz)):
+        pos[:, ax] -= L * np.floor(pos[:, ax] / L + 0.5)
+    if box.kind == "lees_edwards":
+        pos[:, 1] -= box.Ly * np.floor(pos[:, 1] / box.Ly + 0.5)
+    overlap_true, gap_min = _overlap_and_gap(pos, rad, box, skin=0.3 * float(rad.min()))
+    return Packing(pos, rad, box, phi, overlap_true, iterations, gap_min, attempt)
+
+
+class _Jammed(Exception):
+    """One random insertion jammed before reaching the final size."""
+
+
+def _grow(rng, rad, box: Box, phi: float, tolerance: float, tol: float, max_iterations: int):
+    """Insert at random, then grow and relax to the final size; (positions, iterations)."""
+    pos = rng.uniform(-0.5, 0.5, (rad.size, 3)) * np.array([box.Lx, box.Ly, box.Lz])
     iterations = 0
     # Grow the spheres from a lower volume fraction, relaxing at every size: this finds
     # overlap-free states much closer to jamming (and in narrow gaps) than relaxing the
@@ -153,19 +188,11 @@ def random_packing(
                                        max_iterations)  # fmt: skip
         iterations += its
         if overlap_max >= (tol if last else 10 * tol):
-            raise ValueError(
-                f"random_packing: overlaps did not relax below {tol:g} after "
-                f"{max_iterations} steps at {scale:.3f} of the final size (largest "
-                f"{overlap_max:.3g}); phi = {phi:.3f} is too close to jamming for this "
-                "geometry (narrow gaps between whole numbers of layers hold less): lower "
-                "phi, change the gap, or enlarge the box"
+            raise _Jammed(
+                f"overlaps did not relax below {tol:g} after {max_iterations} steps at "
+                f"{scale:.3f} of the final size (largest {overlap_max:.3g})"
             )
-    for ax, L in ((0, box.Lx), (2, box.Lz)):
-        pos[:, ax] -= L * np.floor(pos[:, ax] / L + 0.5)
-    if box.kind == "lees_edwards":
-        pos[:, 1] -= box.Ly * np.floor(pos[:, 1] / box.Ly + 0.5)
-    overlap_true, gap_min = _overlap_and_gap(pos, rad, box, skin=0.3 * float(rad.min()))
-    return Packing(pos, rad, box, phi, overlap_true, iterations, gap_min)
+    return pos, iterations
 
 
 def _overlap_and_gap(pos, rad, box: Box, skin: float) -> tuple[float, float]:

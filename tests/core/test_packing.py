@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from hoomd_confsusp.box import Box
 from hoomd_confsusp.packing import box_for_volume_fraction, random_packing
 
 TOLERANCE = 1e-4
@@ -47,3 +48,17 @@ def test_random_packing_is_overlap_free_at_the_requested_phi(radii, phi, gap):
     # the packing is dense: many near contacts, as a relaxation from random insertion gives
     if phi >= 0.45:
         assert np.sum(pair < 0.01) > len(radii) / 2
+
+
+def test_a_jammed_insertion_is_redrawn():
+    # phi = 0.52 at H/2a = 2.25 on 16a walls: the insertion drawn from seed 1 jams
+    # (largest overlap 7e-3 a after the last stage); the next draw packs
+    radii = np.ones(143)
+    box = Box(16.0, 4.5, 16.0, "slab")
+    with pytest.raises(ValueError, match="in each of 1 random insertions"):
+        random_packing(radii, box, seed=1, attempts=1)
+    pack = random_packing(radii, box, seed=1)
+    assert pack.attempt >= 1
+    assert pack.overlap_max == 0.0 and pack.gap_min > 0.0
+    # the first draw is unchanged where it packs
+    assert random_packing(radii, box, seed=0).attempt == 0
