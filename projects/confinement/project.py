@@ -34,8 +34,13 @@ from hoomd_confsusp.workflow import runner
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
-#: Wall time (hours) of a shear job per 1000 spheres and cycle, measured with the
-#: embedded engine's overdamped integrator; scale for your machine.
+#: Wall time (hours) of a shear job per 1000 spheres and cycle; scale for your machine.
+#: Measured on this project's 2-core development machine with the embedded engine's
+#: overdamped integrator at self_drag 0.01 (the medium preset, 16a walls, 10 cycles;
+#: `results-medium/costs.csv`): 0.054-0.07 CPU hours per 1000 spheres and cycle at
+#: H/2a = 2-2.5 (127-159 spheres, 12800 wall particles), and 0.17-0.24 wall hours on a
+#: core shared by two runs (16a and 24a walls, H/2a = 3-3.5); peak memory 170-520 MB.
+#: The default of 0.5 leaves a factor 2 or more of margin.
 SHEAR_HOURS_PER_KSPHERE_CYCLE = float(os.environ.get("CONFSUSP_HOURS_PER_KSPHERE_CYCLE", 0.5))
 
 
