@@ -365,7 +365,8 @@ def fig_cross_sections(rows, out_dir):
     """x-z cross-sections of the middle layer, coloured by height (seed, Appendix A).
 
     For two commensurate and two incommensurate gaps of the main series: the spheres of
-    the layer nearest the mid-plane in the last frame of the first replica, drawn at
+    the layer nearest the mid-plane (layers from the histogram pooled over the last 10
+    frames) in the last frame of the first replica, drawn at
     their size in the x-z plane (flow to the right, vorticity up) and coloured by their
     height y/2a above the bottom wall. Buckled stripes show as bands of one colour
     along x.
@@ -377,15 +378,20 @@ def fig_cross_sections(rows, out_dir):
         return None
     from matplotlib.collections import EllipseCollection
 
-    from hoomd_confsusp.analysis.frames import read_frame
+    from hoomd_confsusp.analysis.frames import from_frame, open_trajectory
     from hoomd_confsusp.analysis.layering import assign_layers, layering_order
+    from hoomd_confsusp.analysis.profiles import density_profile, pool_profiles
 
     plt = _plt()
     fig, axes = plt.subplots(1, len(picks), figsize=(3.6 * len(picks), 3.9), squeeze=False)
     by_gap = {r["gap"]: r for r in s}
     for ax, (gap, kind) in zip(axes[0], picks, strict=True):
-        conf = read_frame(by_gap[gap]["trajectory"], -1)
-        lay = layering_order(conf)
+        with open_trajectory(by_gap[gap]["trajectory"]) as traj:
+            # the layers of the last frames' pooled histogram: one frame of a small
+            # cell resolves too few peaks
+            confs = [from_frame(traj[i]) for i in range(max(0, len(traj) - 10), len(traj))]
+        conf = confs[-1]
+        lay = layering_order(pool_profiles([density_profile(c) for c in confs]))
         labels = assign_layers(conf, layering=lay)
         h = conf.heights()
         d_ref = conf.reference_diameter
