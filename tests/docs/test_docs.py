@@ -60,6 +60,7 @@ def test_docs_build_without_warnings(tmp_path):
         capture_output=True,
         text=True,
         timeout=600,
+        cwd=tmp_path,  # not the repository root: `-m` would import the uncompiled source tree
     )
     assert res.returncode == 0, res.stderr[-5000:]
     assert (tmp_path / "index.html").exists()

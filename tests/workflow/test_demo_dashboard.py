@@ -112,8 +112,10 @@ def test_ctrl_c_stops_the_demo_promptly_and_every_job_resumes(tmp_path, monkeypa
     cmd = [sys.executable, "-m", "hoomd_confsusp.cli", "demo", "--out", str(root),
            "--engine", "slow_engine:run_shear", "--box", "6", "--gaps", "2", "3",
            "--no-progress", "--no-stokesian", "-j", "2"]  # fmt: skip
+    # cwd: not the repository root, whose source tree (without the compiled extension)
+    # `python -m` would put first on the import path
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)  # fmt: skip
+                            text=True, start_new_session=True, cwd=tmp_path)  # fmt: skip
     started = lambda: sorted(root.glob("workspace/*/slow_engine_started"))  # noqa: E731
     deadline = time.monotonic() + 120
     while len(started()) < 2:  # both workers are inside a shear
