@@ -6,7 +6,7 @@ Reads every finished run under ``convergence/runs/`` and writes, into ``converge
   contact and one-body-drag parts, the wall traction, eta_bulk of the same model and
   size, xi per frame (mean) and pooled over the window's frames, the number of layers,
   the largest stripe amplitude and its wavelength and angle (buckling structure factor),
-  bridges per frame, overlaps, steps and CPU seconds;
+  bridges per frame, overlaps, steps and wall seconds of the run (on a shared core);
 * ``convergence.md``: the same as Markdown tables (fidelity, size, cycles);
 * ``fidelity.png``, ``size_convergence.png``, ``cycle_convergence.png``.
 
@@ -111,7 +111,7 @@ def rows() -> list[dict]:
                 "run": d.name, "group": group, "model": m["model"], "L": float(m["L"]),
                 "gap": None if m["gap"] == "bulk" else float(m["gap"][3:]),
                 "N": s["n_particles"], "cycles": upto, "analysed_cycles": analysed,
-                "steps": s["steps"], "cpu_s": round(s["wall_time_s"], 1),
+                "steps": s["steps"], "wall_s": round(s["wall_time_s"], 1),
                 "overlap_max": s.get("overlap_max"),
             }  # fmt: skip
             t_end = upto * p.period
@@ -158,7 +158,7 @@ COLUMNS = ["run", "group", "model", "L", "gap", "N", "cycles", "analysed_cycles"
            "eta_star_wall", "eta_bulk", "eta_bulk_L", "ratio", "ratio_hydro", "ratio_contact",
            "ratio_wall", "harmonic_ratio_3", "xi_frame", "xi_pooled", "n_layers", "bridges",
            "bridges_std", "stripe_amplitude", "stripe_wavelength", "stripe_angle_deg",
-           "buckled_fraction", "overlap_max", "steps", "cpu_s"]  # fmt: skip
+           "buckled_fraction", "overlap_max", "steps", "wall_s"]  # fmt: skip
 
 
 def _fmt(v, nd=3):
@@ -177,7 +177,7 @@ def markdown(table: list[dict]) -> str:
             ("eta_star_wall", "wall"), ("ratio", "/eta_bulk"), ("xi_frame", "xi frame"),
             ("xi_pooled", "xi pooled"), ("n_layers", "layers"), ("bridges", "bridges"),
             ("stripe_amplitude", "stripe A [a]"), ("stripe_wavelength", "stripe lambda [a]"),
-            ("stripe_angle_deg", "angle"), ("cpu_s", "CPU s")]  # fmt: skip
+            ("stripe_angle_deg", "angle"), ("wall_s", "wall s")]  # fmt: skip
     text = []
     for group in ("fidelity", "size", "cycles"):
         rs = [r for r in table if r["group"] == group]
@@ -203,6 +203,12 @@ def figures(table: list[dict]) -> list[str]:
     import matplotlib.pyplot as plt
 
     made = []
+
+    def save(fig, name):
+        fig.savefig(OUT / f"{name}.png", dpi=120)
+        plt.close(fig)
+        return f"{name}.png"
+
     fid = [r for r in table if r["group"] == "fidelity" and r["gap"] is not None]
     if fid:
         fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), constrained_layout=True)
@@ -216,10 +222,7 @@ def figures(table: list[dict]) -> list[str]:
                 ax.set_xlabel("H/2a")
                 ax.set_ylabel(lab)
         axes[0].legend(title="model (8a walls, 3 cycles)")
-        p = OUT / "fidelity.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        made.append(p.name)
+        made.append(save(fig, "fidelity"))
     size = [r for r in table if r["group"] == "size" and r["gap"] is not None and "ratio" in r]
     if size:
         fig, axes = plt.subplots(1, 4, figsize=(15, 3.6), constrained_layout=True)
@@ -242,10 +245,7 @@ def figures(table: list[dict]) -> list[str]:
             ax.set_xlabel("wall edge Lx = Lz [a]")
         axes[0].legend()
         axes[2].legend(fontsize=7)
-        p = OUT / "size_convergence.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        made.append(p.name)
+        made.append(save(fig, "size_convergence"))
     cyc = [r for r in table if r["group"] == "cycles" and r["gap"] is not None and "ratio" in r]
     if cyc:
         fig, ax = plt.subplots(figsize=(4.5, 3.6), constrained_layout=True)
@@ -256,10 +256,7 @@ def figures(table: list[dict]) -> list[str]:
         ax.set_xlabel("cycles run (last one analysed)")
         ax.set_ylabel("|eta*| / eta_bulk")
         ax.legend()
-        p = OUT / "cycle_convergence.png"
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        made.append(p.name)
+        made.append(save(fig, "cycle_convergence"))
     return made
 
 

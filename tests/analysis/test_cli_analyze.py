@@ -1,8 +1,8 @@
 import argparse
 import json
 
-import numpy as np
 import pytest
+from two_layer_frames import two_layer_frames
 
 from hoomd_confsusp import cli_analyze
 from hoomd_confsusp.analysis import synthetic
@@ -34,15 +34,8 @@ def test_cli_writes_json_and_figures(tmp_path, capsys):
 def test_cli_quotes_the_pooled_xi_of_small_frames(tmp_path, capsys):
     # issue 15, bug 6: 30 spheres in two layers per frame are too few for one frame's
     # peak test (its xi is 0); the CLI prints, plots and labels by the pooled xi
-    from hoomd_confsusp.analysis.frames import from_arrays
 
-    rng = np.random.default_rng(3)
-    confs = []
-    for _ in range(8):
-        y = np.concatenate([np.full(15, -1.0), np.full(15, 1.0)]) + rng.normal(0, 0.02, 30)
-        pos = np.column_stack([rng.uniform(-6, 6, 30), y, rng.uniform(-6, 6, 30)])
-        confs.append(from_arrays(pos, (12.0, 4.0, 12.0), diameters=2.0,
-                                 wall_bottom_y=-2.0, wall_top_y=2.0))  # fmt: skip
+    confs = two_layer_frames()
     path = tmp_path / "t.gsd"
     synthetic.write_trajectory(path, confs)
     out = tmp_path / "out"

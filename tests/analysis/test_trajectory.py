@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from two_layer_frames import two_layer_frames
 
 from hoomd_confsusp.analysis import synthetic
 from hoomd_confsusp.analysis.trajectory import (
@@ -66,18 +67,11 @@ def test_frame_summary_is_complete():
 def test_pooled_xi_finds_layers_that_single_small_frames_cannot():
     # two layers of 15 spheres (centres 1 from each wall) per frame: too few for the 5-sigma
     # peak test of one frame, clearly significant once 8 frames are pooled
-    from hoomd_confsusp.analysis.frames import from_arrays
     from hoomd_confsusp.analysis.layering import layering_order
     from hoomd_confsusp.analysis.profiles import density_profile, pool_profiles
     from hoomd_confsusp.analysis.trajectory import analyze_trajectory
 
-    rng = np.random.default_rng(3)
-    frames = []
-    for _ in range(8):
-        y = np.concatenate([np.full(15, -1.0), np.full(15, 1.0)]) + rng.normal(0, 0.02, 30)
-        pos = np.column_stack([rng.uniform(-6, 6, 30), y, rng.uniform(-6, 6, 30)])
-        frames.append(from_arrays(pos, (12.0, 4.0, 12.0), diameters=2.0,
-                                  wall_bottom_y=-2.0, wall_top_y=2.0))  # fmt: skip
+    frames = two_layer_frames()
     single = layering_order(frames[0])
     pooled = layering_order(pool_profiles([density_profile(f) for f in frames]))
     assert single.xi == 0.0
