@@ -36,6 +36,9 @@ _FLAGS = [
     ("--dt", "dt", float, "time step of compression and hold [tau_D]"),
     ("--transient-cycles", "transient_cycles", int, "cycles discarded before analysis"),
     ("--max-overlap", "max_overlap", float, "accepted overlap per step / (a_i + a_j)"),
+    ("--max-sweeps", "max_sweeps", int, "Heyes-Melrose sweeps per step (1: the seed's)"),
+    ("--overlap-tolerance", "overlap_tolerance", float,
+     "sweeps stop below this overlap / (a_i + a_j)"),
     ("--seed", "seed", int, "random seed"),
 ]
 
@@ -98,8 +101,13 @@ def run(args) -> int:
     sh = summary.get("shear") or {}
     print(
         f"{summary['status']}: {summary['intervals_done']}/{summary['intervals_total']} frames, "
-        f"phi = {summary['phi_final']:.3f}, max overlap = {summary['overlap_max']:.3f} (a_i+a_j)"
+        f"phi = {summary['phi_final']:.3f}, largest overlap per step = "
+        f"{summary['overlap_max']:.3f} (a_i+a_j), left in the frames = "
+        f"{summary['overlap_residual_max']:.4f}"
     )
+    if summary.get("unconverged_steps"):
+        print(f"warning: {summary['unconverged_steps']} steps reached --max-sweeps with an "
+              "overlap above --overlap-tolerance; raise --max-sweeps or lower --dt")  # fmt: skip
     if sh:
         print(
             f"|eta*_HS| = {sh['eta_star_hard_sphere']:.4g} kT tau_D/a^3 "

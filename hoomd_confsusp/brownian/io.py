@@ -48,8 +48,13 @@ LOG_KEYS = {
     "wall_top_y": "y of the top wall plane [a]",
     "wall_displacement": "x displacement of the top wall relative to the bottom, gamma H [a]",
     "overlap_mean": "mean overlap corrected by the Heyes-Melrose rule [a]",
-    "overlap_max": "largest overlap over a_i + a_j in the interval",
+    "overlap_max": "largest overlap over a_i + a_j a free step created in the interval "
+    "(before the Heyes-Melrose sweeps)",
     "overlaps_per_step": "pairs corrected per step",
+    "overlap_residual": "largest overlap over a_i + a_j left in the frame's configuration",
+    "sweeps_per_step": "mean Heyes-Melrose sweeps per step in the interval",
+    "unconverged_steps": "steps of the interval whose last Heyes-Melrose sweep still found an "
+    "overlap above overlap_tolerance (max_sweeps reached)",
 }
 
 STAGE_CODES = {"initial": -1, "compress": 0, "equilibrate": 1, "shear": 2}

@@ -60,6 +60,10 @@ class BrownianProtocol:
         transient_cycles: cycles discarded before the viscosity is projected.
         implicit_wall: backward-Euler wall force (stable at the seed's eps = kT Pe).
         max_overlap: accepted overlap per step as a fraction of a_i + a_j.
+        max_sweeps: Heyes-Melrose sweeps allowed per step (1: the seed's single pass,
+            which leaves overlaps of several per cent in dense sheared layers).
+        overlap_tolerance: the sweeps stop once no pair overlaps by more than this
+            fraction of a_i + a_j.
         seed: random seed.
     """
 
@@ -86,6 +90,8 @@ class BrownianProtocol:
     transient_cycles: int = 1
     implicit_wall: bool = True
     max_overlap: float = 0.2
+    max_sweeps: int = 100
+    overlap_tolerance: float = 1e-3
     seed: int = 0
 
     def __post_init__(self):
@@ -117,6 +123,9 @@ class BrownianProtocol:
         _validate.positive("strain_amplitude", self.strain_amplitude, allow_zero=True)
         _validate.positive("compression_time", self.compression_time, allow_zero=True)
         _validate.positive("equilibration_time", self.equilibration_time, allow_zero=True)
+        if int(self.max_sweeps) != self.max_sweeps or self.max_sweeps < 1:
+            raise ValueError(f"max_sweeps: expected an integer >= 1, got {self.max_sweeps!r}")
+        _validate.positive("overlap_tolerance", self.overlap_tolerance, allow_zero=True)
         for name in ("cycles", "compression_frames", "equilibration_frames", "transient_cycles"):
             if int(getattr(self, name)) < 0:
                 raise ValueError(f"{name}: must be a non-negative integer")

@@ -66,7 +66,8 @@ def build_simulation(protocol: BrownianProtocol) -> BrownianSimulation:
         walls = BrownianWalls(WallLJ(epsilon=p.kT * p.Pe, sigma=1.0, alpha=0.0, r_cut=1.0),
                               implicit=p.implicit_wall)  # fmt: skip
     return BrownianSimulation(pk.positions, rad, box, walls, kT=p.kT, drag=p.drag, seed=p.seed,
-                              max_overlap=p.max_overlap)  # fmt: skip
+                              max_overlap=p.max_overlap, max_sweeps=p.max_sweeps,
+                              overlap_tolerance=p.overlap_tolerance)  # fmt: skip
 
 
 def run_protocol(
@@ -231,9 +232,11 @@ def _frame_log(sim, stage, avgs, p, H, shear_rate, samples=(), sample_time=()) -
         ov_mean = sum(a.overlap_mean * a.overlaps_per_step * a.steps for a in avgs) / max(n_over, 1)
         ov_max = max(a.overlap_max for a in avgs)
         ops = float(sum(wi * a.overlaps_per_step for wi, a in zip(w, avgs, strict=False)))
+        sweeps = float(sum(wi * a.sweeps_per_step for wi, a in zip(w, avgs, strict=False)))
+        unconverged = float(sum(a.unconverged_steps for a in avgs))
     else:
         stress, p_hs, p_id = np.zeros((3, 3)), 0.0, sim.n * sim.kT / sim.volume
-        wb = wt = ov_mean = ov_max = ops = 0.0
+        wb = wt = ov_mean = ov_max = ops = sweeps = unconverged = 0.0
     s6 = [stress[0, 0], stress[0, 1], stress[0, 2], stress[1, 1], stress[1, 2], stress[2, 2]]
     log = {
         "time": sim.time,
@@ -252,6 +255,9 @@ def _frame_log(sim, stage, avgs, p, H, shear_rate, samples=(), sample_time=()) -
         "overlap_mean": ov_mean,
         "overlap_max": ov_max,
         "overlaps_per_step": ops,
+        "overlap_residual": sim.largest_overlap(),
+        "sweeps_per_step": sweeps,
+        "unconverged_steps": unconverged,
     }
     if H is not None:
         log.update(wall_bottom_y=-H / 2, wall_top_y=H / 2, wall_displacement=sim.strain * H)
@@ -323,6 +329,12 @@ def summarize(gsd_path: str, p: BrownianProtocol) -> dict:
     phi = col("phi")
     doc["phi_final"] = float(phi[-1][0]) if phi else None
     doc["overlap_max"] = float(max(x[0] for x in col("overlap_max"))) if frames else None
+    # trajectories written before the repeated sweeps have no residual column
+    residual = col("overlap_residual") if frames and "confsusp/overlap_residual" in frames[
+        0] else []  # fmt: skip
+    doc["overlap_residual_max"] = float(max(x[0] for x in residual)) if residual else None
+    unconverged = col("unconverged_steps") if residual else []
+    doc["unconverged_steps"] = int(sum(x[0] for x in unconverged)) if residual else None
     comp = col("pressure_osmotic", "compress")
     if comp:
         doc["compression"] = {"pressure_osmotic_last_frame": float(comp[-1][0]),

@@ -11,7 +11,10 @@
 //      line of centres by its overlap, split in proportion to the mobilities; all
 //      corrections are computed from the same configuration and then applied (a Jacobi
 //      sweep). The equivalent pair force F = delta / (dt (1/zeta_i + 1/zeta_j)) gives
-//      the hard-sphere virial W = sum_pairs r_ij (x) F_ij (core/contact.hpp);
+//      the hard-sphere virial W = sum_pairs r_ij (x) F_ij (core/contact.hpp). One sweep
+//      is the seed's rule; a sphere pushed out of several overlaps at once can be pushed
+//      into others, so further sweeps (set_hard_sphere_sweeps) repeat it until no pair
+//      overlaps by more than a tolerance, each sweep's forces adding to the virial;
 //   4. periodic wrapping (x, z; y with Lees-Edwards images), image counters.
 //
 // A Verlet list of pairs within `skin` of contact is kept and rebuilt when the largest
@@ -47,6 +50,9 @@ struct BrownianAccumulators {
     long wall_contacts = 0;      // sphere-wall interactions, summed over steps
     double wall_penetration_max = 0.0; // largest r_cut - r (before the wall step)
     long rebuilds = 0;
+    long sweeps = 0;            // Heyes-Melrose sweeps, summed over steps
+    long sweeps_max = 0;        // most sweeps in one step
+    long unconverged_steps = 0; // repeated sweeps: steps whose last sweep still found overlaps > tolerance
 };
 
 class BrownianEngine {
@@ -188,9 +194,78 @@ class BrownianEngine {
             }
         }
 
-        // 3. Heyes-Melrose sweep over the listed pairs
-        std::fill(corr_.begin(), corr_.end(), 0.0);
+        // 3. Heyes-Melrose: the first sweep is the seed's rule; further sweeps (up to
+        // max_sweeps_) remove what one Jacobi sweep leaves where a sphere overlaps several
+        // neighbours at once, until a sweep finds no overlap above tolerance_ (a_i + a_j).
+        // Each sweep's equivalent forces add to the virial.
+        wrap_all();
         Tensor3 virial;
+        const double rel_max = hard_sphere_sweep(dt, virial, true);
+        double rel = rel_max;
+        int sweeps = 1;
+        while (sweeps < max_sweeps_ && rel > tolerance_) {
+            wrap_all();
+            rel = hard_sphere_sweep(dt, virial, false);
+            ++sweeps;
+        }
+        acc_.overlap_max = std::max(acc_.overlap_max, rel_max);
+        acc_.sweeps += sweeps;
+        acc_.sweeps_max = std::max(acc_.sweeps_max, static_cast<long>(sweeps));
+        if (max_sweeps_ > 1 && rel > tolerance_)
+            ++acc_.unconverged_steps;
+
+        // 4. wrap
+        wrap_all();
+
+        const double V = volume();
+        for (int c = 0; c < 9; ++c)
+            acc_.stress_sum.m[c] += virial.m[c] / V;
+        acc_.inv_volume_sum += 1.0 / V;
+        acc_.wall_bottom_sum += f_bottom / area;
+        acc_.wall_top_sum += f_top / area;
+        ++acc_.steps;
+        return rel_max;
+    }
+
+    // Largest overlap of the current configuration over (a_i + a_j), from a fresh pair
+    // list (the engine's own list and its summation order are left alone).
+    double largest_overlap() const {
+        NeighborParams p;
+        p.range = 0.0;
+        p.skin = 0.0;
+        const PairList pl = build_pairs(pos_.data(), radius_.data(), n_, box_, p);
+        double worst = 0.0;
+        for (std::size_t q = 0; q < pl.i.size(); ++q) {
+            const std::size_t i = pl.i[q], j = pl.j[q];
+            Vec3 r{pos_[3 * i] - pos_[3 * j], pos_[3 * i + 1] - pos_[3 * j + 1],
+                   pos_[3 * i + 2] - pos_[3 * j + 2]};
+            box_.minimum_image(r);
+            const double contact = radius_[i] + radius_[j];
+            worst = std::max(worst, (contact - std::sqrt(dot(r, r))) / contact);
+        }
+        return worst;
+    }
+
+    // Heyes-Melrose sweeps per step: at most max_sweeps (1 = the seed's single pass),
+    // stopping once a sweep finds no overlap above tolerance (a_i + a_j).
+    void set_hard_sphere_sweeps(int max_sweeps, double tolerance) {
+        if (max_sweeps < 1)
+            throw std::invalid_argument("max_sweeps: must be at least 1");
+        if (!(tolerance >= 0.0))
+            throw std::invalid_argument("tolerance: must be non-negative");
+        max_sweeps_ = max_sweeps;
+        tolerance_ = tolerance;
+    }
+
+  private:
+    // One Jacobi sweep of the Heyes-Melrose rule over the listed pairs: every pair that
+    // overlaps in the current configuration is pushed apart by its overlap, all moves
+    // computed from the same configuration, then applied. Adds the equivalent forces'
+    // virial; returns the largest overlap found over (a_i + a_j). `first`: the step's
+    // first sweep, whose overlaps are the step's statistics.
+    double hard_sphere_sweep(double dt, Tensor3& virial, bool first) {
+        maybe_rebuild();
+        std::fill(corr_.begin(), corr_.end(), 0.0);
         double rel_max = 0.0;
         const std::size_t np = pairs_.i.size();
         for (std::size_t q = 0; q < np; ++q) {
@@ -212,9 +287,11 @@ class BrownianEngine {
                 corr_[3 * j + c] -= hm.displacement_j * nc;
             }
             add_outer(virial, r, hm.force * nrm);
-            ++acc_.overlaps;
-            acc_.overlap_sum += delta;
-            acc_.overlap_max_abs = std::max(acc_.overlap_max_abs, delta);
+            if (first) {
+                ++acc_.overlaps;
+                acc_.overlap_sum += delta;
+                acc_.overlap_max_abs = std::max(acc_.overlap_max_abs, delta);
+            }
             rel_max = std::max(rel_max, delta / contact);
         }
         for (std::size_t k = 0; k < 3 * n_; ++k) {
@@ -222,22 +299,9 @@ class BrownianEngine {
             moved_[k] += corr_[k];
             total_[k] += corr_[k];
         }
-        acc_.overlap_max = std::max(acc_.overlap_max, rel_max);
-
-        // 4. wrap
-        wrap_all();
-
-        const double V = volume();
-        for (int c = 0; c < 9; ++c)
-            acc_.stress_sum.m[c] += virial.m[c] / V;
-        acc_.inv_volume_sum += 1.0 / V;
-        acc_.wall_bottom_sum += f_bottom / area;
-        acc_.wall_top_sum += f_top / area;
-        ++acc_.steps;
         return rel_max;
     }
 
-  private:
     void wrap_all() {
         for (std::size_t k = 0; k < n_; ++k) {
             double* x = &pos_[3 * k];
@@ -296,6 +360,8 @@ class BrownianEngine {
     bool walls_ = false, implicit_ = true;
     double y_bottom_ = 0.0, y_top_ = 0.0;
     WallLJParams wall_;
+    int max_sweeps_ = 1;
+    double tolerance_ = 0.0;
     BrownianAccumulators acc_;
 };
 

@@ -69,6 +69,9 @@ nb::dict accumulators_dict(const BrownianAccumulators& a) {
     d["overlap_sum"] = a.overlap_sum;
     d["overlap_max"] = a.overlap_max;
     d["overlap_max_abs"] = a.overlap_max_abs;
+    d["sweeps"] = a.sweeps;
+    d["sweeps_max"] = a.sweeps_max;
+    d["unconverged_steps"] = a.unconverged_steps;
     d["wall_contacts"] = a.wall_contacts;
     d["wall_penetration_max"] = a.wall_penetration_max;
     d["rebuilds"] = a.rebuilds;
@@ -131,6 +134,10 @@ void register_brownian(nb::module_& m) {
              "enabled"_a, "y_bottom"_a, "y_top"_a, "epsilon"_a, "sigma"_a, "alpha"_a, "r_cut"_a,
              "implicit"_a)
         .def("invalidate_pairs", &BrownianEngine::invalidate_pairs)
+        .def("set_hard_sphere_sweeps", &BrownianEngine::set_hard_sphere_sweeps, "max_sweeps"_a,
+             "tolerance"_a)
+        .def("largest_overlap", &BrownianEngine::largest_overlap,
+             "Largest overlap of the current configuration over (a_i + a_j).")
         .def("set_strain", &BrownianEngine::set_strain, "strain"_a)
         .def("rescale", &BrownianEngine::rescale, "Lx"_a, "Lz"_a)
         .def("step",

@@ -41,6 +41,93 @@ def test_pair_separated_by_heyes_melrose_and_virial():
     assert abs(a.stress_hard_sphere[0, 1]) < 1e-12
 
 
+def _jacobi_sweeps(pos, rad, zeta, dt, sweeps):
+    """Independent numpy Heyes-Melrose: ``sweeps`` Jacobi sweeps of an open (non-periodic)
+    cluster; returns positions and the virial sum r (x) F over all sweeps."""
+    pos = pos.copy()
+    virial = np.zeros((3, 3))
+    for _ in range(sweeps):
+        corr = np.zeros_like(pos)
+        for i in range(len(pos)):
+            for j in range(i + 1, len(pos)):
+                r = pos[i] - pos[j]
+                dist = np.linalg.norm(r)
+                delta = rad[i] + rad[j] - dist
+                if delta <= 0:
+                    continue
+                n = r / dist
+                mi, mj = 1 / zeta[i], 1 / zeta[j]
+                corr[i] += delta * mi / (mi + mj) * n
+                corr[j] -= delta * mj / (mi + mj) * n
+                virial += np.outer(r, delta / (dt * (mi + mj)) * n)
+        pos += corr
+    return pos, virial
+
+
+def _largest_overlap(pos, rad):
+    r = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
+    s = rad[:, None] + rad[None]
+    np.fill_diagonal(r, np.inf)
+    return max(((s - r) / s).max(), 0.0)
+
+
+# a sphere squeezed between two neighbours on a bent chain: one Jacobi sweep pushes the
+# middle sphere into the third one's overlap and leaves overlaps behind
+CHAIN = np.array([[0.0, 0.0, 0.0], [1.8, 0.3, 0.0], [3.5, -0.2, 0.1], [2.0, 1.9, 0.0]])
+
+
+@pytest.mark.parametrize("max_sweeps", [1, 2, 5])
+def test_heyes_melrose_sweeps_match_brute_force(max_sweeps):
+    rad = np.array([1.0, 1.0, 0.9, 1.0])
+    dt, drag = 1e-3, 1.0
+    sim = BrownianSimulation(CHAIN, rad, LE, kT=1e-30, drag=drag, max_overlap=0.99,
+                             max_sweeps=max_sweeps, overlap_tolerance=0.0)  # fmt: skip
+    sim.run(1, dt)
+    pos, virial = _jacobi_sweeps(CHAIN, rad, drag * rad, dt, max_sweeps)
+    assert np.allclose(sim.positions, pos, atol=1e-12)
+    a = sim.averages()
+    assert np.allclose(a.stress_hard_sphere, -virial / LE.volume, rtol=1e-10, atol=1e-12)
+    assert a.sweeps_max == max_sweeps
+    assert sim.largest_overlap() == pytest.approx(_largest_overlap(pos, rad), abs=1e-12)
+
+
+def test_repeated_sweeps_remove_many_body_overlaps():
+    rad = np.array([1.0, 1.0, 0.9, 1.0])
+    one = BrownianSimulation(CHAIN, rad, LE, kT=1e-30, max_overlap=0.99, max_sweeps=1)
+    one.run(1, 1e-3)
+    assert one.largest_overlap() > 0.01  # the seed's single pass leaves overlaps
+    many = BrownianSimulation(CHAIN, rad, LE, kT=1e-30, max_overlap=0.99, max_sweeps=200,
+                              overlap_tolerance=1e-6)  # fmt: skip
+    many.run(1, 1e-3)
+    assert many.largest_overlap() < 1e-5
+    a = many.averages()
+    assert 1 < a.sweeps_per_step <= 200 and a.unconverged_steps == 0
+
+
+def test_sheared_slab_frames_keep_overlaps_small(tmp_path):
+    # the README recipe (REDUCED at H/2a = 5, phi = 0.52): the single pass left 0.088 (a_i +
+    # a_j) in the frames; checked here from the written configurations, not the log
+    p = dataclasses.replace(REDUCED, cycles=2)
+    summary = run_protocol(p, str(tmp_path), progress=False)
+    worst = 0.0
+    with gsd.hoomd.open(str(tmp_path / "trajectory.gsd")) as t:
+        for f in t[1:]:
+            pos = f.particles.position.astype(float)
+            d = f.particles.diameter.astype(float)
+            L = f.configuration.box
+            dx = pos[:, None] - pos[None]
+            for c in (0, 2):
+                dx[..., c] -= L[c] * np.round(dx[..., c] / L[c])
+            r = np.linalg.norm(dx, axis=-1)
+            s = 0.5 * (d[:, None] + d[None])
+            np.fill_diagonal(r, np.inf)
+            worst = max(worst, ((s - r) / s).max())
+    assert worst < 0.02, worst
+    # float32 frames: the logged residual agrees with what the frames hold
+    assert summary["overlap_residual_max"] == pytest.approx(worst, abs=2e-3)
+    assert summary["unconverged_steps"] == 0
+
+
 def test_pair_across_lees_edwards_boundary():
     # offset = strain * Ly = 3: the image of sphere 1 across the top sits at x + 3
     box = Box(12.0, 12.0, 12.0, "lees_edwards", strain=0.25)
@@ -96,6 +183,12 @@ def test_bad_input():
         BrownianProtocol(kT=-1.0)
     with pytest.raises(ValueError, match="phi_initial"):
         BrownianProtocol(phi_initial=0.6, phi=0.5)
+    with pytest.raises(ValueError, match="max_sweeps"):
+        BrownianProtocol(max_sweeps=0)
+    with pytest.raises(ValueError, match="overlap_tolerance"):
+        BrownianSimulation(np.zeros((1, 3)), np.ones(1), LE, overlap_tolerance=float("nan"))
+    with pytest.raises(ValueError, match="max_sweeps"):
+        BrownianSimulation(np.zeros((1, 3)), np.ones(1), LE, max_sweeps=2.5)
 
 
 def test_too_large_time_step_is_reported():
