@@ -1,10 +1,24 @@
 # hoomd.confsusp: a HOOMD-blue external component built against an installed HOOMD-blue
-# (4.x, found through its CMake package). It installs next to HOOMD-blue as the Python
+# (4.0 or later, found through its CMake package). It installs next to HOOMD-blue as the Python
 # package hoomd.confsusp. The physics is the header-only core in ../core.
 cmake_minimum_required(VERSION 3.15...3.30)
 project(confsusp LANGUAGES C CXX)
 
-find_package(HOOMD 4.0 REQUIRED)
+# HOOMD-blue's package version file accepts only its own major version, so a versioned
+# find_package(HOOMD 4.0) would refuse 5.x and later: find any version, then check it.
+set(CONFSUSP_HOOMD_MINIMUM 4.0)
+set(CONFSUSP_HOOMD_TESTED 4.8.2) # newest release the component has been tested against
+find_package(HOOMD REQUIRED)
+if(HOOMD_VERSION VERSION_LESS CONFSUSP_HOOMD_MINIMUM)
+  message(FATAL_ERROR "hoomd.confsusp needs HOOMD-blue ${CONFSUSP_HOOMD_MINIMUM} or later; "
+                      "found ${HOOMD_VERSION} (${HOOMD_DIR}). Install a newer HOOMD-blue "
+                      "(conda-forge) or point CMAKE_PREFIX_PATH at one.")
+endif()
+if(HOOMD_VERSION VERSION_GREATER CONFSUSP_HOOMD_TESTED)
+  message(WARNING "HOOMD-blue ${HOOMD_VERSION} is newer than the newest release "
+                  "hoomd.confsusp was tested against (${CONFSUSP_HOOMD_TESTED}); run its "
+                  "tests (python -m pytest --pyargs hoomd.confsusp) before trusting results.")
+endif()
 message(STATUS "Found HOOMD ${HOOMD_VERSION}: ${HOOMD_INSTALL_PREFIX}/${PYTHON_SITE_INSTALL_DIR}")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
