@@ -37,8 +37,7 @@ _FLAGS = [
     ("--transient-cycles", "transient_cycles", int, "cycles discarded before analysis"),
     ("--max-overlap", "max_overlap", float, "accepted overlap per step / (a_i + a_j)"),
     ("--max-sweeps", "max_sweeps", int, "Heyes-Melrose sweeps per step (1: the seed's)"),
-    ("--overlap-tolerance", "overlap_tolerance", float,
-     "sweeps stop below this overlap / (a_i + a_j)"),
+    ("--overlap-tolerance", "overlap_tolerance", float, "sweeps stop below overlap/(a_i+a_j)"),
     ("--seed", "seed", int, "random seed"),
 ]
 
