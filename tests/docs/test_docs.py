@@ -35,6 +35,23 @@ def public_modules():
     return out
 
 
+def test_doc_extra_equals_docs_extra():
+    # pip install ".[doc]" and ".[docs]" install the same build requirements
+    tomllib = pytest.importorskip("tomllib", reason="Python 3.11 or later")
+    extras = tomllib.loads((DOCS.parent / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]
+    assert extras["doc"] == extras["docs"]
+
+
+def test_index_lists_every_page():
+    index = (DOCS / "index.md").read_text()
+    pages = [p.relative_to(DOCS).with_suffix("").as_posix() for p in DOCS.glob("**/*.md")]
+    missing = [p for p in pages if p != "index" and not p.startswith("_build")
+               and not re.search(rf"^{re.escape(p)}$", index, flags=re.M)]  # fmt: skip
+    assert not missing, f"add to a toctree of docs/index.md: {missing}"
+
+
 def test_api_pages_name_modules():
     assert len(documented_modules()) > 40
 
@@ -66,4 +83,8 @@ def test_docs_build_without_warnings(tmp_path):
     assert (tmp_path / "index.html").exists()
     assert (tmp_path / "api" / "analysis.html").exists()
     assert (tmp_path / "notebooks" / "analysis.html").exists()  # the examples' notebooks
+    for page in ("quickstart", "analysis", "workflow", "validation", "benchmarks",
+                 "engines/lubrication_repulsion", "engines/brownian", "engines/stokesian",
+                 "engines/hoomd"):  # fmt: skip
+        assert (tmp_path / f"{page}.html").exists(), page
     assert "--wall-lubrication" in (tmp_path / "cli.html").read_text()  # the CLI reference

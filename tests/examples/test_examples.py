@@ -65,7 +65,7 @@ def test_notebook_executes(name, tmp_path):
 )
 def test_hoomd_script_without_hoomd_says_what_to_install(tmp_path):
     res = subprocess.run(
-        [sys.executable, str(EXAMPLES / "hoomd_shear.py"), "--out", str(tmp_path / "run")],
+        [sys.executable, str(EXAMPLES / "hoomd_confined_shear.py"), "--out", str(tmp_path / "run")],
         capture_output=True,
         text=True,
         timeout=120,

@@ -1,4 +1,4 @@
-"""examples/hoomd_shear.py runs inside HOOMD-blue and its output reads like the embedded engine's.
+"""examples/hoomd_confined_shear.py runs in HOOMD-blue; its output reads like the embedded engine's.
 
 Skipped, with the reason shown, where HOOMD-blue or the component is not importable.
 """
@@ -12,7 +12,7 @@ from hoomd_support import require_hoomd
 
 require_hoomd()
 
-SCRIPT = pathlib.Path(__file__).resolve().parents[2] / "examples" / "hoomd_shear.py"
+SCRIPT = pathlib.Path(__file__).resolve().parents[2] / "examples" / "hoomd_confined_shear.py"
 
 
 def test_example_script_runs_and_logs_the_stress(tmp_path):

@@ -19,8 +19,8 @@ A starting point for HOOMD-blue users. The script
 Usage (with HOOMD-blue and the component installed, see the README, "Running inside
 HOOMD-blue")::
 
-    python examples/hoomd_shear.py --out hoomd_run            # about a minute on one core
-    python examples/hoomd_shear.py --out hoomd_run --cycles 2 --stokes-number 0.1
+    python examples/hoomd_confined_shear.py --out hoomd_run            # about a minute on one core
+    python examples/hoomd_confined_shear.py --out hoomd_run --cycles 2 --stokes-number 0.1
 
 Units: lengths in the sphere radius a, viscosity eta_f, time in 1/gammadot_0. The seed's
 Stokes number is 0.01, which needs about 3 million steps per cycle (the time step follows
@@ -57,7 +57,8 @@ def import_hoomd():
         import hoomd
         import hoomd.confsusp  # noqa: F401 (registers hoomd.confsusp.force and .methods)
     except ImportError as err:
-        sys.exit(f"hoomd_shear.py: cannot import {err.name or 'hoomd'} ({err}).\n{INSTALL}")
+        name = pathlib.Path(__file__).name
+        sys.exit(f"{name}: cannot import {err.name or 'hoomd'} ({err}).\n{INSTALL}")
     return hoomd
 
 
