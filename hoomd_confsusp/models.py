@@ -234,11 +234,14 @@ class Overdamped:
             small value keeps the problem non-singular, and leaves walls without
             lubrication almost unable to shear the suspension).
         tolerance: relative residual of the iterative solve.
-        solver: ``"cholesky"`` (sparse direct, CHOLMOD via cholespy), ``"cg"``
-            (block-Jacobi preconditioned conjugate gradients, warm-started), or
-            ``"auto"``: CG above 250 spheres when self_drag >= 0.1 (the drag bounds the
-            spectrum from below, so CG converges in about a hundred iterations), else
-            Cholesky (see
+        solver: ``"cholesky"`` (sparse direct, CHOLMOD via cholespy, factorised at
+            every step), ``"reused_cholesky"`` (conjugate gradients preconditioned by
+            an earlier step's Cholesky factor, which the small change of the matrix
+            per step makes converge in a few iterations; refactorised when they do
+            not), ``"cg"`` (block-Jacobi preconditioned conjugate gradients,
+            warm-started), or ``"auto"``: CG above 250 spheres when self_drag >= 0.1
+            (the drag bounds the spectrum from below, so CG converges in about a
+            hundred iterations), else the reused Cholesky factor (see
             benchmarks/bench_sparse_solvers.py: CHOLMOD's fill-in grows fast with N).
     """
 
@@ -249,9 +252,10 @@ class Overdamped:
     solver: str = "auto"
 
     def __post_init__(self):
-        if self.solver not in ("auto", "cholesky", "cg"):
+        if self.solver not in ("auto", "cholesky", "reused_cholesky", "cg"):
             raise ValueError(
-                f"integrator.solver: expected 'auto', 'cholesky' or 'cg', got {self.solver!r}"
+                "integrator.solver: expected 'auto', 'cholesky', 'reused_cholesky' or 'cg', "
+                f"got {self.solver!r}"
             )
         _validate.positive("integrator.max_displacement", self.max_displacement)
         _validate.positive("integrator.max_strain_step", self.max_strain_step)

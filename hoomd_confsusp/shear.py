@@ -108,6 +108,7 @@ class ShearCell:
         self.velocities = np.zeros((self.n, 3))
         self.omegas = np.zeros((self.n, 3))
         self.nonaffine = np.zeros(6 * self.n)  # warm start of the implicit solve
+        self._factor = ReusedCholesky()  # an earlier step's factor, preconditions CG
         self.time = 0.0
         self.step = 0
         self.lub = spec.lubrication
@@ -324,8 +325,13 @@ class ShearCell:
         spring = math.sqrt(m_min / self.con.stiffness)
         return self.spec.integrator.safety * min(damping, spring)
 
-    def _solve(self, t: float):
-        """Velocities of the overdamped suspension at time t (and the evaluation at U_inf)."""
+    def _solve(self, t: float, exact: bool = False):
+        """Velocities of the overdamped suspension at time t.
+
+        ``exact``: do not reuse an earlier factor (the logged samples, whose force balance
+        must hold to round-off); otherwise the integrator's solver, which with a reused
+        factor stops at its tolerance.
+        """
         pos, rad = self.positions, self.radii
         box = self.box_at(t)
         u_inf, w_inf = self.imposed_flow(pos, t)
@@ -337,7 +343,9 @@ class ShearCell:
         drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
                                 np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
         A = (R + scipy.sparse.diags(drag)).tocsr()
-        x = solve_spd(A, rhs, self.spec.integrator, x0=self.nonaffine, n=self.n)
+        # without a factor to reuse, solve_spd factorises afresh (or runs its CG path)
+        x = solve_spd(A, rhs, self.spec.integrator, x0=self.nonaffine, n=self.n,
+                      factor=None if exact else self._factor)  # fmt: skip
         self.nonaffine = x
         U = x.reshape(self.n, 6)
         return u_inf + U[:, :3], w_inf + U[:, 3:]
@@ -365,6 +373,9 @@ class ShearCell:
         """
         integ = self.spec.integrator
         first = self.step
+        # a fresh factor at every call: a run resumed from a checkpoint (taken between
+        # calls) then repeats exactly the solves of an uninterrupted one
+        self._factor.reset()
         if isinstance(integ, Inertial) and self.use_native and (self.spec.bulk or self.cell.walls):
             self._advance_native(t_target, max_steps)
             return
@@ -498,7 +509,7 @@ class ShearCell:
         t = self.time
         if not isinstance(self.spec.integrator, Inertial):
             # velocities of the current configuration (the last solve was a step ago)
-            self.velocities, self.omegas = self._solve(t)
+            self.velocities, self.omegas = self._solve(t, exact=True)
         ev = self.evaluate(self.velocities, self.omegas, t)
         V = self.cell.stress_volume
         area = self.spec.Lx * self.spec.Lz
@@ -618,6 +629,7 @@ class ShearCell:
                                  "another state point")  # fmt: skip
             setattr(self, name, arr)
         self.refresh_neighbors()
+        self._factor.reset()
         if hasattr(self, "_force"):
             del self._force
 
@@ -665,13 +677,86 @@ def drag_stress_xy(y, drag_x, volume: float, y_mid: float | None, Ly: float) -> 
     return float(-np.sum((np.asarray(y, float) - y_mid) * drag_x) / volume)
 
 
-def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=None):
+def _cholesky(A: scipy.sparse.csr_matrix):
+    """CHOLMOD factor of the SPD matrix A (cholespy), as an object with ``solve(b, x)``."""
+    import cholespy
+
+    A = A.tocsr()
+    A.sort_indices()
+    return cholespy.CholeskySolverD(A.shape[0], A.indptr.astype(np.int32),
+                                    A.indices.astype(np.int32), A.data,
+                                    cholespy.MatrixType.CSR)  # fmt: skip
+
+
+def _direct_solve(factor, b: np.ndarray) -> np.ndarray:
+    x = np.zeros_like(b)
+    factor.solve(np.ascontiguousarray(b), x)
+    if not np.all(np.isfinite(x)):
+        raise FloatingPointError("the resistance matrix is not positive definite")
+    return x
+
+
+class ReusedCholesky:
+    """The Cholesky factor of an earlier step's matrix, reused to precondition CG.
+
+    The overdamped resistance matrix changes little from one step to the next (the
+    spheres move by at most ``max_displacement``), so the exact factor of an earlier
+    matrix is an almost perfect preconditioner: conjugate gradients converge in a few
+    iterations, each costing a triangular solve instead of a factorisation. When they
+    do not converge within ``max_iterations`` the matrix is factorised afresh.
+
+    Attributes:
+        max_iterations: CG iterations allowed before refactorising.
+        factorizations: factorisations so far (for benchmarks).
+        iterations: CG iterations so far.
+    """
+
+    def __init__(self, max_iterations: int = 20):
+        self.max_iterations = int(max_iterations)
+        self.factor = None
+        self.factorizations = 0
+        self.iterations = 0
+
+    def reset(self) -> None:
+        """Forget the factor (the next solve factorises)."""
+        self.factor = None
+
+    def solve(self, A: scipy.sparse.csr_matrix, b: np.ndarray, x0, rtol: float) -> np.ndarray:
+        """Solve A x = b to relative residual ``rtol`` (exactly after a refactorisation)."""
+        if self.factor is not None and x0 is not None:
+            factor = self.factor
+
+            def precondition(r):
+                return _direct_solve(factor, r)
+
+            M = scipy.sparse.linalg.LinearOperator(A.shape, matvec=precondition, dtype=float)
+            count = [0]
+
+            def counted(_):
+                count[0] += 1
+
+            x, info = scipy.sparse.linalg.cg(A, b, x0=x0, rtol=rtol, maxiter=self.max_iterations,
+                                             M=M, callback=counted)  # fmt: skip
+            self.iterations += count[0]
+            if info == 0 and np.all(np.isfinite(x)):
+                return x
+        self.factor = _cholesky(A)
+        self.factorizations += 1
+        return _direct_solve(self.factor, b)
+
+
+def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=None,
+              factor: ReusedCholesky | None = None):  # fmt: skip
     """Solve the SPD system A x = b with the integrator's solver.
 
-    ``"cholesky"``: CHOLMOD through cholespy (direct; the default, fastest for the
-    stiff matrices of near-contact lubrication); ``"cg"``: conjugate gradients with a
-    6x6 block-Jacobi preconditioner, warm-started from ``x0``. A failed iterative
-    solve falls back to the direct one.
+    ``"cholesky"``: CHOLMOD through cholespy (direct, a new factorisation per call);
+    ``"reused_cholesky"``: conjugate gradients preconditioned by the factor of an
+    earlier call's matrix (``factor``, a :class:`ReusedCholesky`; refactorised when CG
+    needs more than its ``max_iterations``), to relative residual ``integrator.tolerance``;
+    ``"cg"``: conjugate gradients with a 6x6 block-Jacobi preconditioner, warm-started
+    from ``x0``. A failed iterative solve falls back to the direct one. ``"auto"``: CG
+    above 1500 unknowns when the one-body drag is at least 0.1 (it bounds the spectrum
+    from below), else the reused factor (direct when no ``factor`` is given).
     """
     # CG converges fast when the one-body drag bounds the spectrum from below; for small
     # systems a direct factorisation is cheaper than the iterations' Python overhead
@@ -683,18 +768,9 @@ def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=
                                          maxiter=5000, M=M)  # fmt: skip
         if info == 0:
             return x
-    import cholespy
-
-    A = A.tocsr()
-    A.sort_indices()
-    solver = cholespy.CholeskySolverD(A.shape[0], A.indptr.astype(np.int32),
-                                      A.indices.astype(np.int32), A.data,
-                                      cholespy.MatrixType.CSR)  # fmt: skip
-    x = np.zeros_like(b)
-    solver.solve(np.ascontiguousarray(b), x)
-    if not np.all(np.isfinite(x)):
-        raise FloatingPointError("the resistance matrix is not positive definite")
-    return x
+    elif integrator.solver in ("auto", "reused_cholesky") and factor is not None:
+        return factor.solve(A, b, x0, integrator.tolerance)
+    return _direct_solve(_cholesky(A), b)
 
 
 def _block_jacobi(A: scipy.sparse.csr_matrix, n: int) -> scipy.sparse.linalg.LinearOperator:

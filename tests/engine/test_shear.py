@@ -1,5 +1,6 @@
 """Validation of the shear-cell engine against exact identities and known limits."""
 
+import dataclasses
 import json
 import math
 
@@ -365,3 +366,45 @@ def test_steps_beyond_the_measured_accuracy_warn_in_the_summary_and_on_stderr(tm
     summary = run_shear(ShearCellSpec(**tiny, integrator=fine), tmp_path / "fine", progress=False)
     assert summary["warnings"] == []
     assert "max_strain_step" not in capsys.readouterr().err
+
+
+def test_reused_cholesky_solves_a_drifting_sequence_to_the_tolerance():
+    # a sequence of SPD matrices drifting step by step, as the resistance matrix does
+    import scipy.sparse
+
+    from hoomd_confsusp.shear import ReusedCholesky
+
+    rng = np.random.default_rng(3)
+    n = 120
+    base = scipy.sparse.random(n, n, density=0.05, random_state=rng)
+    base = base @ base.T + scipy.sparse.eye(n) * 0.05
+    solver = ReusedCholesky(max_iterations=20)
+    x = None
+    for k in range(40):
+        drift = scipy.sparse.diags(1.0 + 0.02 * np.sin(0.3 * k + np.arange(n)))
+        A = (drift @ base @ drift).tocsr()
+        b = rng.standard_normal(n)
+        x = solver.solve(A, b, x, rtol=1e-10)
+        exact = np.linalg.solve(A.toarray(), b)
+        assert np.linalg.norm(A @ x - b) <= 1e-10 * np.linalg.norm(b) * 1.0001
+        np.testing.assert_allclose(x, exact, rtol=1e-6, atol=1e-8 * np.abs(exact).max())
+    # the factor is reused: far fewer factorisations than solves
+    assert solver.factorizations < 10, solver.factorizations
+    assert solver.iterations > 0
+
+
+def test_reused_cholesky_follows_the_direct_trajectory():
+    spec = small_spec(protocol=OscillatoryShear(cycles=0.1))
+    runs = {}
+    for solver in ("cholesky", "reused_cholesky"):
+        s = dataclasses.replace(
+            spec, integrator=dataclasses.replace(spec.integrator, solver=solver)
+        )
+        cell = ShearCell(s)
+        for k in range(6):
+            cell.advance(0.1 * (k + 1) / 6 * spec.protocol.period)
+        runs[solver] = (cell.positions.copy(), cell.sample()["stress_xy"], cell._factor)
+    (p0, s0, _), (p1, s1, f1) = runs["cholesky"], runs["reused_cholesky"]
+    np.testing.assert_allclose(p1, p0, atol=1e-7)
+    assert s1 == pytest.approx(s0, rel=1e-6)
+    assert f1.iterations > 0  # the reused factor was used, not only fresh ones
