@@ -87,22 +87,19 @@ class WallLattice:
             return np.zeros((0, 2), dtype=np.int64)
         kz = int(np.ceil(reach / self.spacing_z)) + 1
         kx = int(np.ceil(reach / self.spacing_x)) + 1
-        rows0 = np.floor(points[:, 2] / self.spacing_z - 0.5).astype(np.int64)
-        out = []
-        for dz in range(-kz, kz + 1):
-            rows = rows0 + dz
-            shift = (np.mod(rows, 2)) * self.row_shift + displacement
-            cols0 = np.floor((points[:, 0] - shift) / self.spacing_x - 0.5).astype(np.int64)
-            for dx in range(-kx, kx + 1):
-                cols = cols0 + dx
-                xw = (cols + 0.5) * self.spacing_x + shift
-                zw = (rows + 0.5) * self.spacing_z
-                d2 = (points[:, 0] - xw) ** 2 + (points[:, 2] - zw) ** 2
-                hit = np.nonzero(d2 < reach * reach)[0]
-                idx = np.mod(rows[hit], self.nz) * self.nx + np.mod(cols[hit], self.nx)
-                out.append(np.column_stack([hit, idx]))
-        pairs = np.concatenate(out)
-        return np.unique(pairs, axis=0)
+        px, pz = points[:, 0:1], points[:, 2:3]  # (P, 1): broadcast against the offsets
+        rows = np.floor(pz / self.spacing_z - 0.5).astype(np.int64) + np.arange(-kz, kz + 1)
+        shift = np.mod(rows, 2) * self.row_shift + displacement  # (P, rows)
+        cols0 = np.floor((px - shift) / self.spacing_x - 0.5).astype(np.int64)
+        cols = cols0[:, :, None] + np.arange(-kx, kx + 1)  # (P, rows, cols)
+        xw = (cols + 0.5) * self.spacing_x + shift[:, :, None]
+        zw = ((rows + 0.5) * self.spacing_z)[:, :, None]
+        d2 = (px[:, :, None] - xw) ** 2 + (pz[:, :, None] - zw) ** 2
+        hit, r, c = np.nonzero(d2 < reach * reach)
+        idx = np.mod(rows[hit, r], self.nz) * self.nx + np.mod(cols[hit, r, c], self.nx)
+        # a lattice site reached twice (through the periodic images of a small wall) counts once
+        key = np.unique(hit * self.n + idx)
+        return np.column_stack(np.divmod(key, self.n))
 
 
 @dataclasses.dataclass

@@ -207,6 +207,13 @@ class ShearCell:
             out.append(np.column_stack([near[cand[:, 0]], cand[:, 1]]) if len(cand) else cand)
         self._wall_pairs = out
         self._wall_ref = (pos.copy(), disp)
+        # per wall: the wall particles in the list and the pairs indexing the suspension
+        # then those particles (fixed until the next rebuild)
+        self._wall_index = []
+        for pairs in out:
+            uniq, local = np.unique(pairs[:, 1], return_inverse=True)
+            cp = (pairs[:, 0].astype(np.int32), (self.n + local).astype(np.int32))
+            self._wall_index.append((uniq, cp))
         return out
 
     def refresh_neighbors(self) -> None:
@@ -238,15 +245,14 @@ class ShearCell:
         disp = self.wall_displacements(t)
         wv = self.wall_velocities(t)
         if self.cell.walls:
-            for side, (wall, pairs) in enumerate(
-                zip(self.cell.walls, self._wall_candidates(t), strict=True)
+            lists = self._wall_candidates(t)
+            for side, (wall, pairs, (uniq, cp)) in enumerate(
+                zip(self.cell.walls, lists, self._wall_index, strict=True)
             ):
                 if len(pairs) == 0:
                     out.append(None)
                     continue
-                uniq, local = np.unique(pairs[:, 1], return_inverse=True)
                 m = len(uniq)
-                cp = (pairs[:, 0].astype(np.int32), (self.n + local).astype(np.int32))
                 out.append((cp, wall.positions(disp[side], uniq), np.full(m, wall.radius),
                             np.tile([wv[side], 0.0, 0.0], (m, 1)), np.zeros(3)))  # fmt: skip
             return out

@@ -408,3 +408,23 @@ def test_reused_cholesky_follows_the_direct_trajectory():
     np.testing.assert_allclose(p1, p0, atol=1e-7)
     assert s1 == pytest.approx(s0, rel=1e-6)
     assert f1.iterations > 0  # the reused factor was used, not only fresh ones
+
+
+@pytest.mark.parametrize("displacement", [0.0, 0.37, -5.3])
+def test_wall_candidates_match_a_brute_force_search(displacement):
+    from hoomd_confsusp.cell import WallLattice
+
+    wall = WallLattice(side=-1, y=0.0, radius=0.05, spacing_x=0.1, spacing_z=0.1 * 3**0.5 / 2,
+                       nx=60, nz=70, row_shift=0.05, type_name="wall_bottom")  # fmt: skip
+    Lx, Lz = wall.nx * wall.spacing_x, wall.nz * wall.spacing_z
+    rng = np.random.default_rng(7)
+    points = np.column_stack([rng.uniform(-1, Lx + 1, 25), np.zeros(25), rng.uniform(0, Lz, 25)])
+    reach = 1.35
+    got = {tuple(p) for p in wall.candidates(points, reach, displacement)}
+    w = wall.positions(displacement)
+    dx = points[:, None, 0] - w[None, :, 0]
+    dz = points[:, None, 2] - w[None, :, 2]
+    dx -= Lx * np.round(dx / Lx)
+    dz -= Lz * np.round(dz / Lz)
+    want = {tuple(p) for p in np.argwhere(dx**2 + dz**2 < reach**2)}
+    assert got == want
