@@ -356,6 +356,71 @@ def from_frame(frame, **overrides) -> Configuration:
     return conf
 
 
+def frame_geometry(frame) -> tuple[str, str]:
+    """Whether a GSD frame holds a wall-bounded slab or a bulk (triply periodic) cell.
+
+    The project's conventions (module notes): slabs have untilted boxes and walls made
+    of particles (types ``wall*``) or logged wall planes; bulk frames, from the shear
+    engine or the Brownian engine, are written as HOOMD's sheared box (tilt
+    ``xy = x_offset / Ly``, the Lees-Edwards offset) and have no wall particles. In
+    order:
+
+    1. a box tilt ``xy != 0``: bulk (Lees-Edwards);
+    2. wall particles: slab;
+    3. logged wall planes: slab, unless they are the box faces ``-Ly/2, +Ly/2`` and a
+       suspension sphere reaches through one by more than half its radius (centre
+       within ``a_i / 2`` of the face): the shear engine logs a bulk frame's box faces
+       as its wall planes, and a sphere cannot overlap a wall that far;
+    4. neither wall particles nor logged planes: bulk (periodic), not a slab with walls
+       at the box faces.
+
+    Args:
+        frame: a HOOMD-schema ``gsd.hoomd.Frame``.
+
+    Returns:
+        ``(geometry, reason)``: ``"slab"`` or ``"bulk"`` and a short phrase saying why.
+
+    Raises:
+        ValueError: tilts ``xz`` or ``yz`` (neither a slab nor a Lees-Edwards cell), or
+            a frame without a box.
+    """
+    box = frame.configuration.box
+    if box is None:
+        raise ValueError("the GSD frame has no configuration/box")
+    b = np.asarray(box, dtype=float).ravel()
+    if b.size < 6:
+        b = np.concatenate([b, np.zeros(6 - b.size)])
+    if np.any(np.abs(b[4:6]) > 1e-12):
+        raise ValueError(
+            f"box: tilts xz = {b[4]:g}, yz = {b[5]:g} are neither a slab nor a Lees-Edwards "
+            "cell (only xy may be non-zero)"
+        )
+    if abs(b[3]) > 1e-12:
+        return "bulk", f"tilted box (Lees-Edwards, xy = {b[3]:.6g})"
+    p = frame.particles
+    types = tuple(str(t) for t in (p.types if p.types is not None else ("A",)))
+    tid = np.zeros(p.N, int) if p.typeid is None else np.asarray(p.typeid, int)
+    is_wall = np.array([t.lower().startswith(WALL_PREFIX) for t in types], bool)
+    if p.N and np.any(is_wall[tid]):
+        return "slab", "wall particles in the frame"
+    log = getattr(frame, "log", None) or {}
+    wb, wt = _log_scalar(log, LOG_WALL_BOTTOM), _log_scalar(log, LOG_WALL_TOP)
+    if wb is None or wt is None:
+        return "bulk", "periodic box without wall particles or logged wall planes"
+    ly = b[1]
+    at_faces = abs(wb + 0.5 * ly) <= 1e-6 * ly and abs(wt - 0.5 * ly) <= 1e-6 * ly
+    if at_faces and p.N and p.diameter is not None and p.position is not None:
+        y = np.asarray(p.position, float)[:, 1]
+        r = 0.5 * np.broadcast_to(np.asarray(p.diameter, float), (p.N,))
+        through = np.minimum(y - wb, wt - y) < 0.5 * r
+        if np.any(through):
+            return "bulk", (
+                f"logged wall planes at the box faces, crossed by {int(through.sum())} "
+                "spheres (a bulk frame's box faces)"
+            )
+    return "slab", "logged wall planes"
+
+
 def as_configuration(system, **overrides) -> Configuration:
     """Return a :class:`Configuration` for ``system``.
 

@@ -35,11 +35,16 @@ import numpy as np
 from .viscosity import confined_viscosity, wall_layers
 
 __all__ = [
+    "DENSE_COST",
     "DENSE_MEMORY_LIMIT_GIB",
+    "DEFAULT_XI_MIN",
     "MATRIX_FREE_ABOVE",
+    "MATRIX_FREE_COST",
     "available_memory_bytes",
     "choose_method",
     "dense_memory_bytes",
+    "estimated_cpu_seconds",
+    "evaluate_bulk",
     "evaluate_configuration",
     "near_contact_pairs",
     "lubrication_repulsion_viscosity",
@@ -47,10 +52,21 @@ __all__ = [
     "walls_for",
 ]
 
-#: particle count (suspension + wall spheres) above which :func:`choose_method` picks the
-#: matrix-free (spectral-Ewald + GMRES) path: the dense path holds a few matrices of
-#: 8 (11 N)^2 bytes (N = 500: ~1 GiB at its peak) and takes O(N^3) time
-MATRIX_FREE_ABOVE = 500
+#: CPU seconds (one thread, default tolerances) of the dense path for N particles in all
+#: (suspension + wall spheres), ``c0 + c2 N^2 + c3 N^3``: the Ewald assembly of the
+#: (11N)^2 mobility grows as N^2, its Cholesky inversion and the mixed solve as N^3.
+#: Fitted to measurements of this implementation (bulk phi = 0.45, random packing,
+#: ``time.process_time``, OMP_NUM_THREADS=1, 2-core machine under load ~3.5): 0.13, 0.34,
+#: 0.70, 0.97, 3.5, 14.3, 23.7 s at N = 25, 50, 75, 100, 200, 400, 500; ``c3`` from the
+#: LAPACK part alone (inverse + factorisation of 11N-square SPD matrices: 3.3 s at
+#: N = 400). The model is within 21 % of each point.
+DENSE_COST = (9.2e-2, 7.8e-5, 5.2e-8)
+
+#: CPU seconds of the matrix-free path, ``m0 + m1 N`` (spectral-Ewald products, sparse
+#: near field and ~50-90 GMRES iterations, all O(N)); same measurements: 0.19, 0.38,
+#: 0.56, 0.76, 1.8, 3.7, 4.7, 10.8 s at N = 25, 50, 75, 100, 200, 400, 500, 1000 (within
+#: 25 %; slightly superlinear at large N, where the choice is not close).
+MATRIX_FREE_COST = (0.0, 8.3e-3)
 
 #: peak memory of the dense path in units of one 11N x 11N float64 matrix (measured with
 #: tracemalloc on confined frames: 4.7 at 297 particles, 3.9 at 521)
@@ -60,6 +76,47 @@ DENSE_MATRICES_AT_PEAK = 4
 DENSE_MEMORY_LIMIT_GIB = 4.0
 
 _GIB = 1024.0**3
+
+
+def estimated_cpu_seconds(n_particles, method):
+    """Predicted CPU time (one thread, default tolerances) of one solve.
+
+    Args:
+        n_particles: Every particle of the problem: suspension and wall spheres.
+        method: ``"dense"`` or ``"matrix_free"``.
+
+    Returns:
+        Seconds, from :data:`DENSE_COST` or :data:`MATRIX_FREE_COST`.
+    """
+    n = float(n_particles)
+    if method == "dense":
+        c0, c2, c3 = DENSE_COST
+        return c0 + c2 * n**2 + c3 * n**3
+    if method == "matrix_free":
+        m0, m1 = MATRIX_FREE_COST
+        return m0 + m1 * n
+    raise ValueError(f"method: expected 'dense' or 'matrix_free', got {method!r}")
+
+
+def _crossover():
+    """Largest particle count at which the cost model does not prefer the matrix-free path.
+
+    (Below ~12 particles the model's dense constant ``c0`` exceeds the matrix-free
+    time, which has no constant term; both are under 0.2 s there and the exact dense
+    path is kept.)
+    """
+    n = np.arange(1, 100001, dtype=float)
+    c0, c2, c3 = DENSE_COST
+    m0, m1 = MATRIX_FREE_COST
+    ok = c0 + c2 * n**2 + c3 * n**3 <= m0 + m1 * n
+    return int(n[ok].max()) if ok.any() else 0
+
+
+#: particle count (suspension + wall spheres) up to which :func:`choose_method` picks the
+#: dense path: where :func:`estimated_cpu_seconds` of the two paths cross (87; the
+#: measured times cross between 50 and 75 particles, within the models' scatter: the
+#: choice costs at most ~25 % there, and the dense path is exact)
+MATRIX_FREE_ABOVE = _crossover()
 
 
 def dense_memory_bytes(n_particles):
@@ -95,8 +152,9 @@ def choose_method(n_suspension, method="auto", n_wall=0, max_dense_gib=DENSE_MEM
 
     Args:
         n_suspension: Number of suspension particles.
-        method: ``"auto"`` (dense up to :data:`MATRIX_FREE_ABOVE` particles in all when
-            its memory estimate fits, matrix-free otherwise), or an explicit method of
+        method: ``"auto"`` (by measured cost, :func:`estimated_cpu_seconds`: dense up to
+            :data:`MATRIX_FREE_ABOVE` particles in all when its memory estimate fits,
+            matrix-free otherwise), or an explicit method of
             :func:`.viscosity.confined_viscosity`.
         n_wall: Number of wall particles.
         max_dense_gib: Largest dense-path memory estimate (GiB) accepted.
@@ -135,10 +193,17 @@ def choose_method(n_suspension, method="auto", n_wall=0, max_dense_gib=DENSE_MEM
     return method
 
 
+#: default contact regularisation: pairs closer than the reduced gap
+#: ``xi = 2 h / (a_i + a_j) = 1e-5`` (the two-sphere table's innermost gap; touching and
+#: overlapping pairs included) have their lubrication evaluated at ``xi = xi_min``. The
+#: lubrication of such a pair grows like ``1/xi``, so eta of a frame with touching pairs
+#: depends on it: ``confsusp stokesian --xi-min``
+DEFAULT_XI_MIN = 1e-5
+
 _ANNOUNCED = set()
 
 
-def near_contact_pairs(x, a, xw, aw, box_lengths, xi_min=1e-5):
+def near_contact_pairs(x, a, xw, aw, box_lengths, xi_min=DEFAULT_XI_MIN):
     """Pairs involving a suspension particle closer than ``xi_min`` (overlaps included).
 
     These are the pairs whose lubrication the solver evaluates at the regularised gap
@@ -339,6 +404,24 @@ def _frozen_lubrication_repulsion(x, a, box, mobile, volume, gammadot, lubricati
     }
 
 
+def _announce_method(method, used, n_suspension, n_wall, tol):
+    """Say once on stderr that ``auto`` chose the matrix-free path, and why."""
+    if method != "auto" or used == "dense":
+        return
+    n_total = n_suspension + n_wall
+    note = ""
+    if tol is not None and tol < 1e-8:
+        note = f"; an Ewald tol of {tol:g} makes the FFT windows large and slow"
+    _announce(
+        f"stokesian: {n_total} particles ({n_suspension} suspension + {n_wall} wall): "
+        f"estimated {estimated_cpu_seconds(n_total, 'dense'):.3g} s CPU dense "
+        f"({dense_memory_bytes(n_total) / _GIB:.2g} GiB) against "
+        f"{estimated_cpu_seconds(n_total, 'matrix_free'):.3g} s matrix-free: using the "
+        "matrix-free path (spectral-Ewald far field, GMRES with the near-field "
+        f"preconditioner{note})"
+    )
+
+
 def evaluate_configuration(
     conf,
     gammadot=1.0,
@@ -352,6 +435,7 @@ def evaluate_configuration(
     method="auto",
     zero_net_wall_force=False,
     max_dense_gib=DENSE_MEMORY_LIMIT_GIB,
+    xi_min=DEFAULT_XI_MIN,
 ):
     """Stokesian-dynamics viscosity of one confined configuration.
 
@@ -375,11 +459,14 @@ def evaluate_configuration(
             force vanishes (see :func:`.viscosity.confined_viscosity`).
         max_dense_gib: Largest memory estimate (GiB) of the dense path, counting
             suspension and wall particles (see :func:`choose_method`).
+        xi_min: Contact regularisation: pairs closer than the reduced gap
+            ``2 h / (a_i + a_j) = xi_min`` (touching and overlapping ones included) have
+            their lubrication evaluated at ``xi_min`` (see :data:`DEFAULT_XI_MIN`).
 
     Returns:
         dict (JSON-ready): ``eta_wall``, ``eta_stresslet``, per-particle ``S_xy``,
-        ``gap``, ``n``, ``n_wall``, ``wall_source``, diagnostics and, on request,
-        ``eta_lubrication_repulsion``.
+        ``gap``, ``n``, ``n_wall``, ``wall_source``, ``geometry`` (``"slab"``),
+        diagnostics and, on request, ``eta_lubrication_repulsion``.
     """
     from hoomd_confsusp.box import Box as ProjectBox
 
@@ -395,18 +482,8 @@ def evaluate_configuration(
     xw, aw, top, source = walls_for(conf, wall_radius, wall_spacing, wall_layers_per_side)
     lx, ly, lz = conf.box
     box = ProjectBox(lx, max(ly, conf.gap), lz, kind="slab")
-    n_total = x.shape[0] + xw.shape[0]
     used = choose_method(x.shape[0], method, n_wall=xw.shape[0], max_dense_gib=max_dense_gib)
-    if method == "auto" and used != "dense":
-        note = ""
-        if tol is not None and tol < 1e-8:
-            note = f"; an Ewald tol of {tol:g} makes the FFT windows large and slow"
-        _announce(
-            f"stokesian: {n_total} particles ({x.shape[0]} suspension + {xw.shape[0]} wall; "
-            f"dense up to {MATRIX_FREE_ABOVE}, about "
-            f"{dense_memory_bytes(n_total) / _GIB:.1f} GiB): using the matrix-free path "
-            f"(spectral-Ewald far field, GMRES with the near-field preconditioner{note})"
-        )
+    _announce_method(method, used, x.shape[0], xw.shape[0], tol)
     r = confined_viscosity(
         x,
         a,
@@ -420,9 +497,11 @@ def evaluate_configuration(
         tol=tol,
         method=used,
         zero_net_wall_force=zero_net_wall_force,
+        xi_min=xi_min,
     )
-    n_close_ss, n_close_sw, min_xi = near_contact_pairs(x, a, xw, aw, conf.box)
+    n_close_ss, n_close_sw, min_xi = near_contact_pairs(x, a, xw, aw, conf.box, xi_min=xi_min)
     out = {
+        "geometry": "slab",
         "eta_wall": r.eta_wall,
         "eta_stresslet": r.eta_stresslet,
         "S_xy": r.stresslets[: x.shape[0], 0, 1],
@@ -439,6 +518,7 @@ def evaluate_configuration(
         "regularised_suspension_wall_pairs": n_close_sw,
         "min_xi_suspension": min_xi,
         "regularised_pairs_all": r.info.get("lubrication", {}).get("n_regularised"),
+        "xi_min": float(xi_min),
         "ewald_xi": r.info.get("ewald_xi"),
         "method": used,
         "tol": r.info.get("tol", tol),
@@ -449,4 +529,82 @@ def evaluate_configuration(
     if compare_lubrication_repulsion:
         lr = lubrication_repulsion_viscosity(x, a, xw, aw, conf.box, r.gap, gammadot=gammadot)
         out["eta_lubrication_repulsion"] = lr["eta"]
+    return out
+
+
+def evaluate_bulk(
+    positions,
+    radii,
+    box,
+    gammadot=1.0,
+    lubrication=True,
+    xi=None,
+    tol=None,
+    compare_lubrication_repulsion=False,
+    method="auto",
+    max_dense_gib=DENSE_MEMORY_LIMIT_GIB,
+    xi_min=DEFAULT_XI_MIN,
+):
+    """Stokesian-dynamics viscosity ``eta'_inf`` of one bulk (triply periodic) configuration.
+
+    The bulk counterpart of :func:`evaluate_configuration`: no walls, every sphere force-
+    and torque-free in the imposed shear, images across y displaced by the box's
+    Lees-Edwards offset (:func:`.viscosity.high_frequency_viscosity`).
+
+    Args:
+        positions: (N, 3) centres.
+        radii: (N,) radii.
+        box: :class:`hoomd_confsusp.box.Box` of kind ``"lees_edwards"`` (strain 0 for a
+            plain periodic cell).
+        gammadot: shear rate.
+        lubrication: add the two-body lubrication correction.
+        xi: Ewald splitting parameter.
+        tol: Ewald accuracy (default that of the method).
+        compare_lubrication_repulsion: also evaluate
+            :func:`lubrication_repulsion_viscosity_bulk`.
+        method: ``"auto"`` (see :func:`choose_method`) or an explicit method.
+        max_dense_gib: Largest memory estimate (GiB) of the dense path.
+        xi_min: Contact regularisation (see :func:`evaluate_configuration`).
+
+    Returns:
+        dict (JSON-ready): ``geometry`` (``"bulk"``), ``eta_stresslet`` (``eta'_inf``),
+        per-particle ``S_xy``, ``n``, ``phi``, ``box`` (Lx, Ly, Lz, strain), diagnostics
+        and, on request, ``eta_lubrication_repulsion``.
+    """
+    from .viscosity import high_frequency_viscosity
+
+    if getattr(box, "kind", None) != "lees_edwards":
+        raise ValueError("box: a bulk configuration needs a 'lees_edwards' hoomd_confsusp Box")
+    x = np.asarray(positions, float)
+    a = np.asarray(radii, float)
+    used = choose_method(x.shape[0] if x.ndim == 2 else 0, method, max_dense_gib=max_dense_gib)
+    _announce_method(method, used, x.shape[0] if x.ndim == 2 else 0, 0, tol)
+    r = high_frequency_viscosity(
+        x, a, box, gammadot=gammadot, lubrication=lubrication, xi=xi, tol=tol,
+        xi_min=xi_min, method=used,
+    )  # fmt: skip
+    lub = r.info.get("lubrication", {})
+    out = {
+        "geometry": "bulk",
+        "eta_stresslet": float(r.eta),
+        "S_xy": r.stresslets[:, 0, 1],
+        "n": int(x.shape[0]),
+        "n_wall": 0,
+        "wall_source": "none (bulk)",
+        "box": [box.Lx, box.Ly, box.Lz, box.strain],
+        "phi": float(np.sum(4.0 / 3.0 * np.pi * a**3) / box.volume),
+        "lubrication_pairs": lub.get("n_pairs"),
+        "regularised_pairs": lub.get("n_regularised"),
+        "regularised_pairs_all": lub.get("n_regularised"),
+        "self_image_pairs": lub.get("n_self_image_pairs"),
+        "xi_min": float(xi_min),
+        "ewald_xi": r.info.get("ewald_xi"),
+        "method": used,
+        "tol": r.info.get("tol", tol),
+        "gmres_iterations": r.info.get("iterations"),
+    }
+    if compare_lubrication_repulsion:
+        out["eta_lubrication_repulsion"] = lubrication_repulsion_viscosity_bulk(
+            x, a, box, gammadot=gammadot
+        )["eta"]
     return out

@@ -54,7 +54,35 @@ import scipy.sparse.linalg as spla
 from .resistance import lubrication_correction
 from .rpy import RPYMobility, _kernels, overlap_correction, pair_blocks_fast, self_blocks
 
-__all__ = ["RPYOperator", "default_xi_spectral", "solve_mixed_matrix_free"]
+__all__ = [
+    "GMRES_MAXITER",
+    "GMRESNotConverged",
+    "RPYOperator",
+    "default_xi_spectral",
+    "solve_mixed_matrix_free",
+]
+
+#: default GMRES iteration limit of :func:`solve_mixed_matrix_free` (the measured counts
+#: are 76-115 at phi = 0.52, see the module notes)
+GMRES_MAXITER = 2000
+
+
+class GMRESNotConverged(RuntimeError):
+    """GMRES stopped before reaching the requested relative residual.
+
+    Attributes:
+        iterations: GMRES iterations done.
+        residual: relative residual ``|b - A z| / |b|`` reached.
+        rtol: the requested one.
+    """
+
+    def __init__(self, iterations, residual, rtol):
+        self.iterations, self.residual, self.rtol = int(iterations), float(residual), rtol
+        super().__init__(
+            f"GMRES did not converge: relative residual {residual:.2e} after {iterations} "
+            f"iterations, above the requested {rtol:g} (a badly conditioned configuration: "
+            "check for overlapping or coincident spheres, or use the dense method)"
+        )
 
 
 def _block_sparse(n, ii, jj, blocks, size=11):
@@ -260,18 +288,12 @@ def lubrication_sparse(positions, radii, box, xi_min=1e-5, near_gap=None):
     Returns:
         ``(L, info)``, or ``(L, L_near, info)`` with ``near_gap``.
     """
-    from .rpy import image_pairs
-
     a = np.asarray(radii, float)
     x = np.asarray(positions, float)
     n = x.shape[0]
-    ii, jj, _ = image_pairs(x, box, 2.25 * 2 * a.max())
-    keep = ii < jj
-    pairs = np.unique(np.stack([ii[keep], jj[keep]], axis=1), axis=0)
-    blocks, info = lubrication_correction(
-        x, a, box=box, xi_min=xi_min, pairs=pairs, return_blocks=True
-    )
-    pi, pj, b4 = blocks
+    # every pair and periodic image within range, a sphere's own images included
+    (pi, pj, b4, gap), info = lubrication_correction(x, a, box=box, xi_min=xi_min,
+                                                     return_blocks=True)  # fmt: skip
 
     def assemble(sel):
         if not np.any(sel):
@@ -286,14 +308,12 @@ def lubrication_sparse(positions, radii, box, xi_min=1e-5, near_gap=None):
     L = assemble(np.ones(pi.size, bool))
     if near_gap is None:
         return L, info
-    d = box.wrap(x[pj] - x[pi])
-    gap = 2 * np.linalg.norm(d, axis=1) / (a[pi] + a[pj]) - 2
     near = gap < near_gap
     info["n_pairs_preconditioner"] = int(near.sum())
     return L, assemble(near), info
 
 
-def solve_mixed_matrix_free(op, L, mobile, v_known, rtol=1e-12, maxiter=2000, L_precond=None):
+def solve_mixed_matrix_free(op, L, mobile, v_known, rtol=1e-12, maxiter=None, L_precond=None):
     """Solve the mixed problem with the operator ``op`` and sparse lubrication ``L``.
 
     Args:
@@ -303,7 +323,8 @@ def solve_mixed_matrix_free(op, L, mobile, v_known, rtol=1e-12, maxiter=2000, L_
         v_known: (N, 11) generalised velocities with the known entries set
             (FT of the non-mobile particles, ``-E_inf`` for all); mobile FT ignored.
         rtol: GMRES relative residual.
-        maxiter: GMRES iteration limit.
+        maxiter: GMRES iteration limit, inner iterations of all restart cycles (default
+            :data:`GMRES_MAXITER`; restarts every 200).
         L_precond: sparse lubrication used in the preconditioner (default ``L``); the
             near-contact pairs alone give the same iteration count with a far sparser
             factorisation.
@@ -311,7 +332,11 @@ def solve_mixed_matrix_free(op, L, mobile, v_known, rtol=1e-12, maxiter=2000, L_
     Returns:
         (v, f, info): (N, 11) velocities and total force moments (SPD convention of
         :mod:`.rpy`), info with ``iterations`` and ``products``.
+
+    Raises:
+        GMRESNotConverged: the residual did not reach ``rtol`` within ``maxiter``.
     """
+    maxiter = GMRES_MAXITER if maxiter is None else int(maxiter)
     n = op.n
     ft = np.arange(n)[:, None] * 11 + np.arange(6)[None, :]
     k_idx = ft[mobile].ravel()
@@ -366,6 +391,7 @@ def solve_mixed_matrix_free(op, L, mobile, v_known, rtol=1e-12, maxiter=2000, L_
     def cb(_):
         its[0] += 1
 
+    restart = max(1, min(200, maxiter))
     Aop = spla.LinearOperator((m + nk, m + nk), matvec=A, dtype=float)
     Pop = spla.LinearOperator((m + nk, m + nk), matvec=Minv, dtype=float)
     z, code = spla.gmres(
@@ -374,13 +400,14 @@ def solve_mixed_matrix_free(op, L, mobile, v_known, rtol=1e-12, maxiter=2000, L_
         M=Pop,
         rtol=rtol,
         atol=0.0,
-        restart=200,
-        maxiter=maxiter,
+        restart=restart,
+        maxiter=-(-maxiter // restart),  # scipy counts restart cycles
         callback=cb,
         callback_type="pr_norm",
     )
     if code != 0:
-        raise RuntimeError(f"GMRES did not converge (info={code})")
+        res = np.linalg.norm(rhs - A(z)) / max(np.linalg.norm(rhs), np.finfo(float).tiny)
+        raise GMRESNotConverged(its[0], res, rtol)
     g, v = z[:m], z[m:]
     V = v0.copy()
     V[k_idx] = v

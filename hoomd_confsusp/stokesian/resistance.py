@@ -66,6 +66,7 @@ __all__ = [
     "SCALARS",
     "TwoSphereTable",
     "lubrication_correction",
+    "near_field_pairs",
     "pair_resistance_blocks",
     "rpy_resistance_scalars",
 ]
@@ -450,57 +451,110 @@ def _assemble_pair(s_i, s_j, d, ai, aj):
 
 
 def lubrication_correction(
-    positions, radii, box=None, xi_min=_XI_TABLE_MIN, pairs=None, return_blocks=False
+    positions,
+    radii,
+    box=None,
+    xi_min=_XI_TABLE_MIN,
+    pairs=None,
+    return_blocks=False,
+    displacements=None,
 ):
     """Pairwise lubrication correction ``R_2B - R_2B,inf`` for a configuration.
+
+    In a periodic cell the sum runs over every pair of spheres within the lubrication
+    range ``s' < 4.5``, periodic images included: a pair may lubricate through more than
+    one image, and a sphere lubricates with its own images when the cell is shorter than
+    the range (``L < 4.5 (a_i + a_j) / 2``). A sphere and its image move together, so the
+    pair block of ``(i, i + n)`` (listed for ``n`` and ``-n``, each with weight 1/2) adds
+    all four of its sub-blocks to ``R_ii``.
 
     Args:
         positions: (N, 3) centres.
         radii: (N,) radii.
-        box: :class:`.rpy.Box` (minimum image) or ``None``.
+        box: :class:`.rpy.Box` or ``None`` (free space).
         xi_min: Gaps ``xi = 2r/(a_i+a_j) - 2`` below this (including overlaps)
             are regularised to ``xi_min``.
-        pairs: Optional (P, 2) candidate pairs; default all pairs.
-        return_blocks: Return ``(i, j, blocks (P, 22, 22))`` instead of the dense
-            matrix (for sparse assembly).
+        pairs: Optional (P, 2) candidate pairs ``i <= j``; default every pair and
+            periodic image within range (:func:`.rpy.image_pairs`).
+        return_blocks: Return ``(i, j, blocks (P, 22, 22), xi (P,))`` instead of the
+            dense matrix (for sparse assembly); self-image blocks carry their weight 1/2.
+        displacements: (P, 3) separations ``x_j + n - x_i`` of the given ``pairs``
+            (their periodic images); without them the minimum image is used.
 
     Returns:
         (R, info): R the dense (11N, 11N) correction, particle-major like
         :class:`.rpy.RPYMobility`; info a dict with ``n_pairs`` (pairs within
-        ``s' < 4.5``), ``n_regularised`` and ``min_xi`` (before regularising).
+        ``s' < 4.5``, each periodic image of a pair counted), ``n_self_image_pairs``,
+        ``n_regularised`` and ``min_xi`` (before regularising).
     """
     x = np.asarray(positions, dtype=float).reshape(-1, 3)
     a = np.broadcast_to(np.asarray(radii, dtype=float), (x.shape[0],))
     n = x.shape[0]
-    if pairs is None:
-        ii, jj = np.triu_indices(n, 1)
-    else:
-        ii, jj = np.asarray(pairs).T
-    d = x[jj] - x[ii]
-    if box is not None:
-        d = box.wrap(d)
-    r = np.linalg.norm(d, axis=1)
     tab = _table("minus_farfield")
+    if pairs is None and box is not None:
+        ii, jj, d = near_field_pairs(x, a, box)
+    else:
+        if pairs is None:
+            ii, jj = np.triu_indices(n, 1)
+        else:
+            ii, jj = np.asarray(pairs, dtype=np.int64).reshape(-1, 2).T
+        if displacements is not None:
+            d = np.asarray(displacements, dtype=float).reshape(-1, 3)
+        else:
+            d = x[jj] - x[ii]
+            if box is not None:
+                d = box.wrap(d)
+    r = np.linalg.norm(d, axis=1)
     sdash = 2 * r / (a[ii] + a[jj])
     keep = sdash < tab.s_max
     ii, jj, d, r, sdash = ii[keep], jj[keep], d[keep], r[keep], sdash[keep]
     xi = sdash - 2
+    # a sphere's own image is listed at +n and -n: half weight each
+    weight = np.where(ii == jj, 0.5, 1.0)
     info = {
-        "n_pairs": int(ii.size),
-        "n_regularised": int(np.sum(xi < xi_min)),
+        "n_pairs": int(round(weight.sum())),
+        "n_self_image_pairs": int(round(weight[ii == jj].sum())),
+        "n_regularised": int(round(weight[xi < xi_min].sum())),
         "min_xi": float(xi.min()) if xi.size else np.inf,
     }
+    xi_raw = xi
     xi = np.maximum(xi, xi_min)
-    if return_blocks:
-        if not ii.size:
-            return (ii, jj, np.zeros((0, 22, 22))), info
-        return (ii, jj, pair_resistance_blocks(xi, a[ii], a[jj], d / r[:, None])), info
-    R = np.zeros((n, 11, n, 11))
     if ii.size:
         blocks = pair_resistance_blocks(xi, a[ii], a[jj], d / r[:, None])
+        blocks *= weight[:, None, None]
+    else:
+        blocks = np.zeros((0, 22, 22))
+    if return_blocks:
+        return (ii, jj, blocks, xi_raw), info
+    R = np.zeros((n, 11, n, 11))
+    if ii.size:
         b4 = blocks.reshape(-1, 2, 11, 2, 11)
         np.add.at(R, (ii, slice(None), ii), b4[:, 0, :, 0, :])
         np.add.at(R, (ii, slice(None), jj), b4[:, 0, :, 1, :])
         np.add.at(R, (jj, slice(None), ii), b4[:, 1, :, 0, :])
         np.add.at(R, (jj, slice(None), jj), b4[:, 1, :, 1, :])
     return R.reshape(11 * n, 11 * n), info
+
+
+def near_field_pairs(positions, radii, box):
+    """Every pair within the lubrication range ``s' < 4.5`` in a periodic cell.
+
+    Periodic images included (:func:`.rpy.image_pairs`): a pair of spheres appears once
+    per image within range, and a sphere's own images appear as ``i == j`` at ``n`` and
+    ``-n``.
+
+    Args:
+        positions: (N, 3) centres.
+        radii: (N,) radii.
+        box: :class:`.rpy.Box`.
+
+    Returns:
+        (i, j, d): index arrays with ``i <= j`` and the separations ``x_j + n - x_i``
+        (P, 3) of the image of ``j`` from ``i``.
+    """
+    from .rpy import image_pairs
+
+    a = np.asarray(radii, float)
+    r_cut = _table("minus_farfield").s_max * float(a.max())
+    ii, jj, d = image_pairs(np.asarray(positions, float), box, r_cut)
+    return ii, jj, -d

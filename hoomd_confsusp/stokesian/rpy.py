@@ -117,6 +117,23 @@ class Box:
 
     matrix: np.ndarray
 
+    def __post_init__(self):
+        try:
+            m = np.array(self.matrix, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("box: the lattice matrix cannot be read as numbers") from None
+        if m.shape != (3, 3):
+            raise ValueError(f"box: the lattice matrix must be 3 x 3, got shape {m.shape}")
+        if not np.all(np.isfinite(m)):
+            raise ValueError(f"box: the lattice vectors contain NaN or infinity: {m.tolist()}")
+        lengths = np.linalg.norm(m, axis=1)
+        vol = abs(np.linalg.det(m))
+        if np.any(lengths <= 0) or not vol > 1e-12 * np.prod(lengths):
+            raise ValueError(
+                f"box: the lattice vectors must be non-zero and span a volume, got {m.tolist()}"
+            )
+        object.__setattr__(self, "matrix", m)
+
     @classmethod
     def orthorhombic(cls, lx, ly, lz, xy_shift=0.0):
         """Orthorhombic box with an optional Lees-Edwards shift.
@@ -127,7 +144,22 @@ class Box:
             lz: Edge length along z.
             xy_shift: x-offset of the image one period up in y (Lees-Edwards
                 shift ``gamma * Ly``, wrapped to ``[-lx/2, lx/2)``).
+
+        Raises:
+            ValueError: an edge length that is not finite and positive, or a shift that
+                is not finite (the message names it: ``box.Lx`` ...).
         """
+        from hoomd_confsusp import _validate
+
+        lx = _validate.positive("box.Lx", lx)
+        ly = _validate.positive("box.Ly", ly)
+        lz = _validate.positive("box.Lz", lz)
+        try:
+            xy_shift = float(xy_shift)
+        except (TypeError, ValueError):
+            raise ValueError(f"box: xy_shift must be a number, got {xy_shift!r}") from None
+        if not np.isfinite(xy_shift):
+            raise ValueError(f"box: xy_shift must be finite, got {xy_shift!r}")
         shift = (xy_shift + lx / 2) % lx - lx / 2
         return cls(np.array([[lx, 0.0, 0.0], [shift, ly, 0.0], [0.0, 0.0, lz]]))
 

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
+from .checks import OverlapError, check_overlaps, overlap_report, particles
 from .resistance import lubrication_correction
 from .rpy import STRESSLET_BASIS, Box, RPYMobility, as_cell, vec5_to_sym
 
@@ -97,38 +98,21 @@ class ConfinedResult:
     info: dict = field(default_factory=dict)
 
 
-def _check(positions, radii, box):
-    x = np.asarray(positions, dtype=float)
-    if x.ndim != 2 or x.shape[1] != 3:
-        raise ValueError("positions must have shape (N, 3)")
-    if radii is None:
-        raise ValueError("radii are required (a frame without diameters cannot be evaluated)")
-    a = np.broadcast_to(np.asarray(radii, dtype=float), (x.shape[0],)).copy()
-    if np.any(~np.isfinite(a)) or np.any(a <= 0):
-        raise ValueError("radii must be positive and finite")
+def _check(positions, radii, box, name="positions", radii_name="radii"):
+    x, a = particles(positions, radii, name=name, radii_name=radii_name)
     if box is not None and not isinstance(box, Box):
         raise TypeError("box must be a stokesian Box or None here (convert with rpy.as_cell)")
     return x, a
 
 
-def _overlap_report(x, a, box):
-    """Describe overlapping pairs (the usual cause of an indefinite far field)."""
-    if box is None:
-        ii, jj = np.triu_indices(x.shape[0], 1)
-        d = x[ii] - x[jj]
-    else:
-        from .rpy import image_pairs
-
-        ii, jj, d = image_pairs(x, box, 2 * a.max())
-    gap = np.linalg.norm(d, axis=1) - a[ii] - a[jj]
-    over = gap < 0
-    if not np.any(over):
-        return "no overlapping pairs"
-    return (
-        f"{int(over.sum())} overlapping pairs (deepest overlap {-gap.min():.3g}); the "
-        "stresslet couplings of overlapping spheres are not regularised, so overlapping "
-        "configurations are refused: separate the particles"
-    )
+def _check_number(name, value, nonzero=True):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    if not np.isfinite(v) or (nonzero and v == 0.0):
+        raise ValueError(f"{name}: must be finite{' and non-zero' if nonzero else ''}, got {v!r}")
+    return v
 
 
 def _spd_inverse(m):
@@ -167,6 +151,8 @@ def grand_resistance(
     x, a = _check(positions, radii, box)
     info = {}
     if far_field:
+        # the overlap refusal shared with the matrix-free path
+        check_overlaps(x, a, box)
         mob = RPYMobility(x, a, box=box, xi=xi, tol=tol)
         if box is not None:
             lmin = np.min(np.linalg.norm(box.matrix, axis=1))
@@ -174,7 +160,9 @@ def grand_resistance(
         try:
             R = _spd_inverse(mob.dense())
         except np.linalg.LinAlgError as err:
-            raise np.linalg.LinAlgError(f"{err}; {_overlap_report(x, a, box)}") from None
+            report = overlap_report(x, a, box)
+            kind = np.linalg.LinAlgError if report == "no overlapping pairs" else OverlapError
+            raise kind(f"{err}; {report}") from None
     else:
         R = np.zeros((11 * x.shape[0], 11 * x.shape[0]))
     if lubrication:
@@ -182,6 +170,13 @@ def grand_resistance(
         R += L
         info.update(lubrication=linfo)
     return R, info
+
+
+def _check_xi_min(xi_min):
+    v = _check_number("xi_min", xi_min)
+    if not 0 < v < 1:
+        raise ValueError(f"xi_min: the regularisation gap must lie in (0, 1), got {v!r}")
+    return v
 
 
 def _strain_vec5(gammadot):
@@ -273,9 +268,27 @@ def _solve(
         sols, info = _solve_matrix_free(
             x, a, box, mobile, cases, lubrication, far_field, xi, tol, xi_min, method, rtol
         )
+    if far_field:
+        _check_dissipation(x, a, box, *sols[0])
     if extra_cases:
         info["extra"] = sols[1:]
     return (*sols[0], info)
+
+
+def _check_dissipation(x, a, box, v, f):
+    """The solution's dissipation ``V . R V`` must be positive (``R`` is SPD).
+
+    A last guard after either solver: an indefinite grand resistance that slipped past
+    :func:`.checks.check_overlaps` shows up as a non-positive dissipation (for the bulk
+    problem: ``eta <= 1``).
+    """
+    work = float(np.sum(v * f))
+    scale = float(np.sum(np.abs(v * f)))
+    if not work > 1e-10 * scale:
+        raise OverlapError(
+            f"the solution dissipates no energy (V.F = {work:.3g}): the grand resistance is "
+            f"not positive definite; {overlap_report(x, a, box)}"
+        )
 
 
 def _solve_matrix_free(x, a, box, mobile, cases, lubrication, far_field, xi, tol, xi_min,
@@ -288,6 +301,8 @@ def _solve_matrix_free(x, a, box, mobile, cases, lubrication, far_field, xi, tol
         )
     if not far_field or box is None:
         raise ValueError("the matrix-free path needs the far field and a periodic box")
+    # the overlap refusal shared with the dense path
+    check_overlaps(x, a, box)
     import scipy.sparse as sp
 
     from .matrixfree import RPYOperator, lubrication_sparse, solve_mixed_matrix_free
@@ -359,6 +374,8 @@ def high_frequency_viscosity(
     x, a = _check(positions, radii, box)
     if box is None:
         raise ValueError("a periodic box is required for the bulk viscosity")
+    gammadot = _check_number("gammadot", gammadot)
+    xi_min = _check_xi_min(xi_min)
     n = x.shape[0]
     tol = _default_tol(tol, method)
     v, f, info = _solve(
@@ -484,14 +501,22 @@ def confined_viscosity(
     Returns:
         :class:`ConfinedResult`.
     """
-    top = np.asarray(wall_is_top, bool)
-    xw0 = np.asarray(wall_positions, dtype=float)
-    if box is not None and not isinstance(box, Box):
+    xw, aw = particles(wall_positions, wall_radii, "wall_positions", "wall_radii")
+    top = np.asarray(wall_is_top, bool).reshape(-1)
+    if top.shape != (xw.shape[0],) or top.all() or not top.any():
+        raise ValueError(
+            "wall_is_top: one flag per wall particle, with particles in both walls "
+            f"(got {top.size} flags, {int(top.sum())} top, for {xw.shape[0]} wall particles)"
+        )
+    if box is None:
+        raise ValueError("box: a periodic cell is required for the confined problem")
+    if not isinstance(box, Box):
         # project slab box: y period = wall extent + an outer solvent region of half the gap
-        ext = np.ptp(xw0[:, 1]) + 2 * np.max(wall_radii)
+        ext = np.ptp(xw[:, 1]) + 2 * np.max(aw)
         box = as_cell(box, y_period=1.5 * ext)
     x, a = _check(positions, radii, box)
-    xw, aw = _check(wall_positions, wall_radii, box)
+    gammadot = _check_number("gammadot", gammadot)
+    xi_min = _check_xi_min(xi_min)
     gap = xw[top, 1].min() - xw[~top, 1].max()
     area = box.matrix[0, 0] * box.matrix[2, 2]
 

@@ -205,3 +205,133 @@ def test_method_choice_and_memory_estimate_count_the_wall_particles(tmp_path, ca
     assert "514 particles (2 suspension + 512 wall)" in err
     assert "--method matrix_free" in err and "GiB" in err
     assert not (out / "stokesian.json").exists()
+
+
+def _periodic_frame(x, d, box, xy=0.0, walls=None):
+    """A bulk frame as the engines write it: no wall particles, tilt xy = strain."""
+    f = gsd.hoomd.Frame()
+    f.configuration.box = [*box, xy, 0, 0]
+    f.particles.N = len(x)
+    f.particles.position = np.asarray(x, np.float32)
+    f.particles.diameter = np.asarray(d, np.float32)
+    f.particles.types = ["A"]
+    f.particles.typeid = np.zeros(len(x), np.uint32)
+    if walls is not None:  # the shear engine logs a bulk frame's box faces as wall planes
+        f.log["confsusp/wall_bottom_y"] = np.array([walls[0]])
+        f.log["confsusp/wall_top_y"] = np.array([walls[1]])
+    return f
+
+
+# the last sphere reaches through the face y = +3 of the 6-box by 0.5 of its radius
+_BULK_X = np.array([[-1.5, -1.2, 0.3], [1.0, 0.9, -0.8], [0.2, 2.2, 1.9], [-2.0, 2.8, -2.0]])
+
+
+@pytest.mark.parametrize("xy,walls", [(0.2, None), (0.0, None), (0.0, (-3.0, 3.0))])
+def test_stokesian_cli_evaluates_bulk_frames_as_bulk(tmp_path, capsys, xy, walls):
+    # issue 13 item 5: a bulk periodic GSD is evaluated as bulk (Lees-Edwards for a tilted
+    # box), not as a slab with walls generated at the box faces, and the CLI says so
+    L = 6.0
+    path = tmp_path / "bulk.gsd"
+    with gsd.hoomd.open(path, "w") as t:
+        t.append(_periodic_frame(_BULK_X, [2.0, 2.0, 1.4, 1.4], (L, L, L), xy, walls))
+    out = tmp_path / "sd"
+    assert main(["stokesian", str(path), "--out", str(out)]) == 0
+    stdout = capsys.readouterr().out
+    doc = json.loads((out / "stokesian.json").read_text())
+    f = doc["frames"][0]
+    assert f["geometry"] == "bulk" and "eta_wall" not in f and f["n_wall"] == 0
+    assert "frame 0 (bulk: " in stdout
+    assert ("Lees-Edwards" in stdout) == (xy != 0.0)
+    a = np.array([1.0, 1.0, 0.7, 0.7])
+    box = ProjectBox(L, L, L, kind="lees_edwards", strain=xy)
+    ref = high_frequency_viscosity(_BULK_X.astype(np.float32), a, box).eta
+    # (the GSD stores the tilt in single precision)
+    assert f["eta_stresslet"] == pytest.approx(ref, rel=1e-7)
+    assert doc["summary"]["eta_stresslet"]["mean"] == pytest.approx(ref, rel=1e-7)
+    assert ref > 1.05
+    # asked for explicitly, an untilted frame is still evaluated as a slab (here without
+    # the last sphere, which would overlap the walls generated at the box faces)
+    if xy == 0.0 and walls is None:
+        with gsd.hoomd.open(path, "w") as t:
+            t.append(_periodic_frame(_BULK_X[:3], [2.0, 2.0, 1.4], (L, L, L)))
+        with pytest.warns(UserWarning, match="walls at the box faces"):
+            assert main(["stokesian", str(path), "--out", str(out), "--geometry", "slab"]) == 0
+        slab = json.loads((out / "stokesian.json").read_text())["frames"][0]
+        assert slab["geometry"] == "slab" and slab["wall_source"] == "generated"
+        assert slab["geometry_reason"] == "--geometry slab"
+
+
+def test_stokesian_cli_bulk_frame_bad_input_names_the_argument(tmp_path, capsys):
+    for name, frame in (
+        ("particles/diameter", _periodic_frame(_BULK_X, [2.0, 0.0, 1.4, 1.4], (6, 6, 6), 0.2)),
+        ("box.Lx", _periodic_frame(_BULK_X, [2.0, 2.0, 1.4, 1.4], (np.nan, 6, 6), 0.2)),
+    ):
+        path = tmp_path / "bad.gsd"
+        with gsd.hoomd.open(path, "w") as t:
+            t.append(frame)
+        assert main(["stokesian", str(path), "--out", str(tmp_path / "o")]) != 0
+        err = capsys.readouterr().err
+        assert name in err and "Traceback" not in err
+
+
+def test_stokesian_cli_xi_min_option(tmp_path, capsys):
+    # issue 13 item 5: the contact regularisation is an option; a touching pair's
+    # lubrication is evaluated at xi_min, so a larger xi_min lowers eta
+    path = tmp_path / "touch.gsd"
+    with gsd.hoomd.open(path, "w") as t:
+        t.append(_frame([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [2.0, 2.0], (5.0, 4.0, 5.0), 0))
+    eta = {}
+    for xi_min in ("1e-5", "1e-3"):
+        out = tmp_path / xi_min
+        args = ["stokesian", str(path), "--out", str(out), "--wall-radius", "0.5"]
+        assert main([*args, "--xi-min", xi_min]) == 0
+        doc = json.loads((out / "stokesian.json").read_text())
+        assert doc["options"]["xi_min"] == float(xi_min)
+        assert doc["frames"][0]["xi_min"] == float(xi_min)
+        assert f"xi_min = {float(xi_min):g}" in capsys.readouterr().err
+        eta[xi_min] = doc["frames"][0]["eta_stresslet"]
+    assert eta["1e-3"] < eta["1e-5"]
+    assert main(["stokesian", str(path), "--out", str(tmp_path / "x"), "--xi-min", "0"]) == 2
+    assert "--xi-min" in capsys.readouterr().err
+
+
+def test_stokesian_cli_reports_gmres_non_convergence_in_one_line(tmp_path, capsys, monkeypatch):
+    import scipy.sparse.linalg as spla
+
+    path = tmp_path / "t.gsd"
+    with gsd.hoomd.open(path, "w") as t:
+        t.append(_frame([[-1.0, 0.0, -1.0], [1.02, 0.05, 1.0]], [2.0, 1.3], (5.0, 4.0, 5.0), 0))
+    gmres = spla.gmres
+
+    def two_iterations(*args, **kw):
+        return gmres(*args, **{**kw, "restart": 2, "maxiter": 1})
+
+    monkeypatch.setattr(spla, "gmres", two_iterations)
+    args = ["stokesian", str(path), "--out", str(tmp_path / "o"), "--wall-radius", "0.5"]
+    assert main([*args, "--method", "matrix_free"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "GMRES did not converge" in err[0] and "frame 0" in err[0]
+
+
+def test_auto_method_follows_the_measured_cost():
+    # issue 13 items 4-5: auto picked dense at N = 500, where matrix-free is ~5 times
+    # faster for the same answer (measured here: 23.7 s against 4.7 s CPU, bulk phi 0.45)
+    assert evaluate.choose_method(500, "auto") == "matrix_free"
+    measured = {  # N: (dense, matrix-free) CPU seconds, one thread
+        25: (0.13, 0.19), 50: (0.34, 0.38), 75: (0.70, 0.56), 100: (0.97, 0.76),
+        200: (3.53, 1.81), 400: (14.3, 3.70), 500: (23.7, 4.72), 1000: (None, 10.8),
+    }  # fmt: skip
+    for n, (td, tm) in measured.items():
+        if td is not None:
+            assert evaluate.estimated_cpu_seconds(n, "dense") == pytest.approx(td, rel=0.25)
+        assert evaluate.estimated_cpu_seconds(n, "matrix_free") == pytest.approx(tm, rel=0.25)
+    assert 50 <= evaluate.MATRIX_FREE_ABOVE <= 100
+    assert evaluate.choose_method(500, "auto") == "matrix_free"
+    assert evaluate.choose_method(200, "auto") == "matrix_free"
+    assert evaluate.choose_method(40, "auto") == "dense"
+    # every particle counts: 40 suspension + 160 wall spheres is a 200-particle problem
+    assert evaluate.choose_method(40, "auto", n_wall=160) == "matrix_free"
+    # dense when faster but not when it does not fit
+    assert evaluate.choose_method(40, "auto", max_dense_gib=1e-6) == "matrix_free"
+    with pytest.raises(ValueError, match="GiB for 40 particles"):
+        evaluate.choose_method(40, "dense", max_dense_gib=1e-6)

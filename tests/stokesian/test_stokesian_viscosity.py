@@ -161,3 +161,135 @@ def test_zero_net_wall_force_is_idle_for_a_point_symmetric_slab():
     assert np.abs(bal.info["common_wall_velocity"]).max() < 1e-8
     assert bal.eta_wall == pytest.approx(plain.eta_wall, rel=1e-8)
     assert bal.eta_stresslet == pytest.approx(plain.eta_stresslet, rel=1e-8)
+
+
+def _refusal(x, a, box, method):
+    """The error message of a refused configuration, or the viscosity if accepted."""
+    try:
+        kw = {"tol": 1e-8} if method != "dense" else {}
+        return high_frequency_viscosity(x, a, box, method=method, **kw).eta
+    except np.linalg.LinAlgError as err:
+        assert isinstance(err, ValueError)
+        return str(err)
+
+
+def test_stokesian_matrix_free_refuses_overlaps_as_dense_does():
+    # issue 13 item 5: two spheres of radius 1 at r = 1.5 made the matrix-free path
+    # return eta below the solvent's (0.40 here) while the dense path refused them
+    box = Box.orthorhombic(6, 6, 6)
+    for r, refused in ((1.5, True), (1.2, True), (1.9, False)):
+        x = np.array([[1.0, 1.0, 1.0], [1.0 + r, 1.0, 1.0]])
+        dense, free = (
+            _refusal(x, np.ones(2), box, "dense"),
+            _refusal(x, np.ones(2), box, "matrix_free"),
+        )
+        assert isinstance(dense, str) == refused
+        if refused:
+            assert free == dense and "overlapping pairs" in dense
+        else:
+            assert free == pytest.approx(dense, rel=1e-6) and dense > 1.0
+    # compressed random packings (one pair overlaps by 14 %, 11 %, ...): the two paths
+    # refuse the same ones; the independent criterion is the Cholesky factorisation of
+    # the whole periodic grand mobility
+    from hoomd_confsusp.packing import box_for_volume_fraction, random_packing
+    from hoomd_confsusp.stokesian.rpy import RPYMobility
+
+    rad = np.ones(20)
+    pbox = box_for_volume_fraction(rad, 0.58, None)
+    x0 = random_packing(rad, pbox, seed=5).positions
+    outcomes = []
+    for shrink in (0.86, 0.89, 0.95):
+        L = pbox.Lx * shrink
+        x, cell = x0 * shrink, Box.orthorhombic(L, L, L)
+        dense, free = _refusal(x, rad, cell, "dense"), _refusal(x, rad, cell, "matrix_free")
+        try:
+            np.linalg.cholesky(RPYMobility(x, rad, cell).dense())
+            positive_definite = True
+        except np.linalg.LinAlgError:
+            positive_definite = False
+        assert isinstance(dense, str) == (not positive_definite)
+        if isinstance(dense, str):
+            assert free == dense
+        else:
+            assert free == pytest.approx(dense, rel=1e-5)
+        outcomes.append(positive_definite)
+    assert outcomes == [False, True, True]
+    from hoomd_confsusp.stokesian.checks import OverlapError
+
+    x = np.array([[1.0, 1.0, 1.0], [2.5, 1.0, 1.0]])
+    for method in ("dense", "matrix_free"):
+        with pytest.raises(OverlapError, match="overlapping pairs"):
+            high_frequency_viscosity(x, np.ones(2), box, method=method)
+
+
+def _replicate(x, box, m=2):
+    """m x m x m copies of a cell (a periodic image lattice unchanged)."""
+    g = np.arange(m)
+    ints = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
+    shifts = ints @ box.matrix
+    big = Box(m * box.matrix)
+    return (x[None] + shifts[:, None]).reshape(-1, 3), big
+
+
+@pytest.mark.parametrize("method", ["dense", "matrix_free"])
+def test_stokesian_near_field_includes_periodic_images(method):
+    # issue 13 item 5: boxes shorter than the lubrication range (s' < 4.5: 9a for equal
+    # spheres) must include every image within range, a sphere's own images too. The
+    # reference is independent of the image bookkeeping: the same periodic suspension
+    # described by a 2 x 2 x 2 replicated cell (8 times the spheres, the same images)
+    # has the same viscosity. Before: one sphere in L = 2.5 gave 1.6871, 3 % below the
+    # replicated cell's 1.7091, itself below the converged 1.7412 (4 x 4 x 4)
+    kw = {"tol": 1e-8} if method != "dense" else {}
+    one = np.array([[0.3, 0.2, 0.1]])
+    for L, m in ((2.5, 2), (2.5, 4), (3.2, 2), (6.0, 2)):
+        box = Box.orthorhombic(L, L, L)
+        base = high_frequency_viscosity(one, [1.0], box, method=method, **kw)
+        xr, big = _replicate(one, box, m)
+        rep = high_frequency_viscosity(xr, np.ones(len(xr)), big, method=method, **kw)
+        assert base.eta == pytest.approx(rep.eta, rel=1e-7, abs=0)
+        if L < 4.5:
+            assert base.info["lubrication"]["n_self_image_pairs"] >= 3
+    # three spheres of two sizes in a sheared (Lees-Edwards) cell of edge 4.3
+    rng = np.random.default_rng(11)
+    a = np.array([1.0, 0.7, 0.8])
+    box = Box.orthorhombic(4.3, 4.3, 4.3, xy_shift=1.1)
+    from sd_configs import random_spheres
+
+    x = random_spheres(3, 4.3, a, box, rng, gap=0.05)
+    base = high_frequency_viscosity(x, a, box, method=method, **kw)
+    xr, big = _replicate(x, box)
+    rep = high_frequency_viscosity(xr, np.tile(a, 8), big, method=method, **kw)
+    assert base.eta == pytest.approx(rep.eta, rel=1e-7, abs=0)
+    assert base.eta > 1.2
+
+
+def test_stokesian_bad_box_and_particles_name_the_argument():
+    # issue 13 item 5: L <= 0, NaN box, N = 0, non-positive radii
+    x = np.ones((1, 3))
+    for lengths in ((0.0, 5, 5), (-5.0, 5, 5), (5, np.nan, 5), (5, 5, np.inf)):
+        with pytest.raises(ValueError, match=r"box\.L[xyz]"):
+            Box.orthorhombic(*lengths)
+    with pytest.raises(ValueError, match="box"):
+        Box(np.array([[5.0, 0, 0], [5.0, 0, 0], [0, 0, 5.0]]))
+    box = Box.orthorhombic(5, 5, 5)
+    for method in ("dense", "matrix_free"):
+        with pytest.raises(ValueError, match=r"positions: no particles \(N = 0\)"):
+            high_frequency_viscosity(np.zeros((0, 3)), np.zeros(0), box, method=method)
+        with pytest.raises(ValueError, match="radii: entry 1 is .*every radius must be positive"):
+            high_frequency_viscosity(np.ones((2, 3)) * [[1], [3]], [1.0, 0.0], box,
+                                     method=method)  # fmt: skip
+        with pytest.raises(ValueError, match="positions: row 0"):
+            high_frequency_viscosity(np.full((1, 3), np.nan), [1.0], box, method=method)
+        with pytest.raises(ValueError, match="gammadot"):
+            high_frequency_viscosity(x, [1.0], box, gammadot=0.0, method=method)
+        with pytest.raises(ValueError, match="xi_min"):
+            high_frequency_viscosity(x, [1.0], box, xi_min=0.0, method=method)
+    xw, aw, top = wall_layers(5, 5, 0.0, 4.0, 0.5, spacing=1.0)
+    cell = Box.orthorhombic(5, 6, 5)
+    centre = np.array([[2.5, 2.0, 2.5]])
+    with pytest.raises(ValueError, match="positions: no particles"):
+        confined_viscosity(np.zeros((0, 3)), np.zeros(0), cell, xw, aw, top)
+    with pytest.raises(ValueError, match="wall_radii: entry 0"):
+        confined_viscosity(centre, [1.0], cell, xw, -aw, top)
+    with pytest.raises(ValueError, match="wall_is_top"):
+        confined_viscosity(centre, [1.0], cell, xw, aw, np.ones(len(xw), bool))
