@@ -31,7 +31,10 @@ follows), ``stress_xy_drag`` (the virial of the one-body drags D, see
 suspension. For a force-balanced (overdamped) cell, ``stress_xy_wall = stress_xy +
 stress_xy_drag`` at every instant; the wall traction equals the pair stress when the
 one-body drag is negligible. All of them are invariant under a rigid translation of the
-cell (walls included; in a Lees-Edwards box, of the spheres).
+cell (walls included; in a Lees-Edwards box, of the spheres). Overdamped runs also log the
+split by cause (``stress_xy_hydro_contact_driven``, ``stress_xy_contact_total``,
+``stress_xy_hydro_flow_driven``; see ``ShearCell._sample_velocities`` and
+``docs/physics.md``).
 """
 
 from __future__ import annotations
@@ -338,23 +341,55 @@ class ShearCell:
         must hold to round-off); otherwise the integrator's solver, which with a reused
         factor stops at its tolerance.
         """
-        pos, rad = self.positions, self.radii
-        box = self.box_at(t)
-        u_inf, w_inf = self.imposed_flow(pos, t)
-        ev = self.evaluate(u_inf, w_inf, t)  # hydrodynamic forces of the affine motion
+        A, ev, u_inf, w_inf = self._system(t)
         rhs = np.column_stack([ev.force_hydro + ev.force_contact, ev.torque]).ravel()
-        R = resistance_matrix(pos, rad, box, self.lub, self._suspension_pairs(box))
-        if self.wall_lub.enabled and not self.spec.bulk:
-            R = R + self._wall_resistance(t)
-        drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
-                                np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
-        A = (R + scipy.sparse.diags(drag)).tocsr()
         # without a factor to reuse, solve_spd factorises afresh (or runs its CG path)
         x = solve_spd(A, rhs, self.spec.integrator, x0=self.nonaffine, n=self.n,
                       factor=None if exact else self._factor)  # fmt: skip
         self.nonaffine = x
         U = x.reshape(self.n, 6)
         return u_inf + U[:, :3], w_inf + U[:, 3:]
+
+    def _system(self, t: float):
+        """The overdamped problem at time t: A U' = F with U' the non-affine velocities.
+
+        Returns:
+            ``(A, ev, u_inf, w_inf)``: the resistance matrix plus the one-body drags (6N x
+            6N, rows (U, omega) per sphere), the evaluation at the imposed motion (whose
+            hydrodynamic and contact forces and torques make the right-hand side), and
+            that motion.
+        """
+        pos, rad = self.positions, self.radii
+        box = self.box_at(t)
+        u_inf, w_inf = self.imposed_flow(pos, t)
+        ev = self.evaluate(u_inf, w_inf, t)  # hydrodynamic forces of the affine motion
+        R = resistance_matrix(pos, rad, box, self.lub, self._suspension_pairs(box))
+        if self.wall_lub.enabled and not self.spec.bulk:
+            R = R + self._wall_resistance(t)
+        drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
+                                np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
+        return (R + scipy.sparse.diags(drag)).tocsr(), ev, u_inf, w_inf
+
+    def _sample_velocities(self, t: float):
+        """Velocities at t and the lubrication virial of the part the contacts drive.
+
+        The non-affine velocities are linear in the forces: U' = A^-1 (F_flow + F_contact),
+        so the lubrication stress splits into the response to the imposed flow and the
+        response to the contact forces, R_SU A^-1 F_contact (the "GU" term that LF_DEM and
+        Mari et al. 2014 book with the contact stress). Both solves are exact.
+
+        Returns:
+            ``(vel, omg, virial)`` with ``virial`` the (3, 3) lubrication virial of the
+            contact-driven velocities.
+        """
+        A, ev, u_inf, w_inf = self._system(t)
+        rhs = np.column_stack([ev.force_hydro + ev.force_contact, ev.torque]).ravel()
+        rhs_contact = np.column_stack([ev.force_contact, np.zeros((self.n, 3))]).ravel()
+        x, x_contact = solve_spd_many(A, (rhs, rhs_contact), self.spec.integrator, n=self.n)
+        self.nonaffine = x
+        U, Uc = x.reshape(self.n, 6), x_contact.reshape(self.n, 6)
+        driven = self.evaluate(u_inf + Uc[:, :3], w_inf + Uc[:, 3:], t)
+        return u_inf + U[:, :3], w_inf + U[:, 3:], driven.virial_hydro - ev.virial_hydro
 
     def _wall_resistance(self, t: float):
         """Diagonal resistance blocks of the suspension from lubrication with the walls."""
@@ -513,9 +548,10 @@ class ShearCell:
     def sample(self) -> dict[str, float]:
         """The logged scalars at the current state."""
         t = self.time
-        if not isinstance(self.spec.integrator, Inertial):
+        overdamped = not isinstance(self.spec.integrator, Inertial)
+        if overdamped:
             # velocities of the current configuration (the last solve was a step ago)
-            self.velocities, self.omegas = self._solve(t, exact=True)
+            self.velocities, self.omegas, w_driven = self._sample_velocities(t)
         ev = self.evaluate(self.velocities, self.omegas, t)
         V = self.cell.stress_volume
         area = self.spec.Lx * self.spec.Lz
@@ -548,6 +584,13 @@ class ShearCell:
         }
         # the seed's particle stress: the volume-averaged pair virial, hydrodynamic + contact
         out["stress_xy"] = out["stress_xy_hydro"] + out["stress_xy_contact"]
+        if overdamped:
+            # the other split (LF_DEM's): contacts with the lubrication stress of the motion
+            # they drive, and the lubrication stress of the motion the imposed flow drives
+            driven = float(-w_driven[1, 0] / V)
+            out["stress_xy_hydro_contact_driven"] = driven
+            out["stress_xy_contact_total"] = out["stress_xy_contact"] + driven
+            out["stress_xy_hydro_flow_driven"] = out["stress_xy_hydro"] - driven
         out["stress_xy_wall"] = 0.5 * (out["wall_force_top_x"] - out["wall_force_bottom_x"])
         return out
 
@@ -751,6 +794,26 @@ class ReusedCholesky:
         return _direct_solve(self.factor, b)
 
 
+def _uses_cg(A, integrator) -> bool:
+    """Whether the integrator's solver takes the block-Jacobi CG path for A."""
+    # CG converges fast when the one-body drag bounds the spectrum from below; for small
+    # systems a direct factorisation is cheaper than the iterations' Python overhead
+    auto_cg = integrator.self_drag >= 0.1 and A.shape[0] > 1500
+    return integrator.solver == "cg" or (integrator.solver == "auto" and auto_cg)
+
+
+def solve_spd_many(A: scipy.sparse.csr_matrix, rhs, integrator, n=None) -> list[np.ndarray]:
+    """Solve A x = b exactly for several right-hand sides.
+
+    One factorisation serves them all (or the CG path of :func:`solve_spd`, each from
+    zero).
+    """
+    if _uses_cg(A, integrator):
+        return [solve_spd(A, b, integrator, n=n) for b in rhs]
+    factor = _cholesky(A)
+    return [_direct_solve(factor, b) for b in rhs]
+
+
 def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=None,
               factor: ReusedCholesky | None = None):  # fmt: skip
     """Solve the SPD system A x = b with the integrator's solver.
@@ -764,11 +827,7 @@ def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=
     above 1500 unknowns when the one-body drag is at least 0.1 (it bounds the spectrum
     from below), else the reused factor (direct when no ``factor`` is given).
     """
-    # CG converges fast when the one-body drag bounds the spectrum from below; for small
-    # systems a direct factorisation is cheaper than the iterations' Python overhead
-    auto_cg = integrator.self_drag >= 0.1 and A.shape[0] > 1500
-    use_cg = integrator.solver == "cg" or (integrator.solver == "auto" and auto_cg)
-    if use_cg:
+    if _uses_cg(A, integrator):
         M = _block_jacobi(A, n)
         x, info = scipy.sparse.linalg.cg(A, b, x0=x0, rtol=integrator.tolerance,
                                          maxiter=5000, M=M)  # fmt: skip
@@ -860,6 +919,10 @@ def rheology_summary(spec: ShearCellSpec, log: dict[str, np.ndarray]) -> dict:
         "_drag": log["stress_xy_drag"],
         "_wall": log["stress_xy_wall"],
     }
+    # the contacts-with-their-hydrodynamic-response split (overdamped runs since 0.2)
+    for suffix in ("_contact_total", "_hydro_flow_driven"):
+        if "stress_xy" + suffix in log:
+            parts[suffix] = log["stress_xy" + suffix]
     if isinstance(p, OscillatoryShear):
         for suffix, s in parts.items():
             cv = complex_viscosity(t, s, p.gamma0, p.omega, p.analysed_cycles,

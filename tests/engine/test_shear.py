@@ -428,3 +428,60 @@ def test_wall_candidates_match_a_brute_force_search(displacement):
     dz -= Lz * np.round(dz / Lz)
     want = {tuple(p) for p in np.argwhere(dx**2 + dz**2 < reach**2)}
     assert got == want
+
+
+def test_contact_driven_lubrication_stress_of_an_overlapping_pair():
+    # two spheres overlapping by 0.01 along (1, 1, 0)/sqrt(2): the contact force F drives
+    # them apart along n against the squeeze resistance and the drag,
+    #   v_i = -v_j = F / (2 eta R_sq + zeta),  F_lub,i = -2 eta R_sq F / (2 eta R_sq + zeta),
+    # so the lubrication stress of that motion is -2 R_sq / (2 R_sq + zeta) times the
+    # contact stress, and contacts with their response carry zeta / (2 R_sq + zeta) of it
+    sim, n = two_sphere_cell(math.pi / 4, -0.01)
+    log = sim.sample()
+    zeta = 6 * math.pi  # self_drag = 1
+    h_eff = sim.lub.h_min * 0.5  # regularised gap, h_min in reduced radii (a/2)
+    R_sq = pair_resistance(1.0, 1.0, h_eff).squeeze
+    contact = log["stress_xy_contact"]
+    assert contact < 0  # a repulsive pair along the extensional diagonal
+    driven = log["stress_xy_hydro_contact_driven"]
+    assert driven == pytest.approx(-contact * 2 * R_sq / (2 * R_sq + zeta), rel=1e-8)
+    assert log["stress_xy_contact_total"] == pytest.approx(contact * zeta / (2 * R_sq + zeta),
+                                                           rel=1e-6)  # fmt: skip
+    # the two splits share the total
+    assert log["stress_xy_contact_total"] + log["stress_xy_hydro_flow_driven"] == pytest.approx(
+        log["stress_xy"], rel=1e-12)  # fmt: skip
+
+
+def test_contact_driven_split_is_linear_in_the_contact_forces():
+    sim, _ = two_sphere_cell(math.pi / 4, -0.01)
+    base = sim.sample()
+    stiff_spec = dataclasses.replace(sim.spec, contact=dataclasses.replace(
+        sim.spec.contact, stiffness=2 * sim.spec.contact.stiffness))  # fmt: skip
+    stiff = ShearCell(stiff_spec, sim.cell)
+    twice = stiff.sample()
+    for key in ("stress_xy_contact", "stress_xy_hydro_contact_driven", "stress_xy_contact_total"):
+        assert twice[key] == pytest.approx(2 * base[key], rel=1e-9), key
+    # the flow-driven part does not see the contacts
+    assert twice["stress_xy_hydro_flow_driven"] == pytest.approx(
+        base["stress_xy_hydro_flow_driven"], rel=1e-9)  # fmt: skip
+    # without contacts the contact-driven part vanishes
+    apart, _ = two_sphere_cell(math.pi / 4, 0.05)
+    log = apart.sample()
+    assert log["stress_xy_hydro_contact_driven"] == 0.0
+    assert log["stress_xy_hydro_flow_driven"] == log["stress_xy_hydro"]
+
+
+def test_summary_reports_both_stress_splits(tmp_path):
+    summary = run_shear(small_spec(protocol=OscillatoryShear(cycles=1.0)), tmp_path,
+                        progress=False)  # fmt: skip
+    total = summary["eta_star_contact_total"]
+    assert summary["eta_star_hydro_flow_driven"] > 0 and total > 0
+    # the splits are complex parts: their complex sums agree with the total
+    lhs = complex(
+        summary["eta_prime_hydro"] + summary["eta_prime_contact"],
+        summary["eta_double_prime_hydro"] + summary["eta_double_prime_contact"],
+    )
+    rhs = complex(summary["eta_prime_hydro_flow_driven"] + summary["eta_prime_contact_total"],
+                  summary["eta_double_prime_hydro_flow_driven"]
+                  + summary["eta_double_prime_contact_total"])  # fmt: skip
+    assert abs(lhs - rhs) < 1e-9 * abs(lhs)
