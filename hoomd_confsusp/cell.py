@@ -38,6 +38,12 @@ def jamming_limit(gap: float | None) -> float:
     return PHI_RCP if gap is None else PHI_RCP - 0.08 / gap
 
 
+def _in_plane(displacement) -> tuple[float, float]:
+    """(dx, dz) from an x displacement or an in-plane pair."""
+    d = np.atleast_1d(np.asarray(displacement, dtype=float))
+    return (float(d[0]), float(d[1]) if d.size > 1 else 0.0)
+
+
 @dataclasses.dataclass
 class WallLattice:
     """One rough wall: a periodic lattice of fixed spheres.
@@ -68,11 +74,17 @@ class WallLattice:
         """Number of wall particles."""
         return self.nx * self.nz
 
-    def positions(self, displacement: float = 0.0, index=None) -> np.ndarray:
-        """Centres of the wall particles (all, or those of ``index``) displaced in x."""
+    def positions(self, displacement=0.0, index=None) -> np.ndarray:
+        """Centres of the wall particles (all, or those of ``index``), displaced.
+
+        Args:
+            displacement: the wall's displacement along x, or ``(dx, dz)`` in the plane.
+            index: the particles to return (default all).
+        """
+        dx, dz = _in_plane(displacement)
         iz, ix = np.divmod(np.arange(self.n) if index is None else np.asarray(index), self.nx)
-        x = (ix + 0.5) * self.spacing_x + (iz % 2) * self.row_shift + displacement
-        z = (iz + 0.5) * self.spacing_z
+        x = (ix + 0.5) * self.spacing_x + (iz % 2) * self.row_shift + dx
+        z = (iz + 0.5) * self.spacing_z + dz
         return np.column_stack([x, np.full(len(x), self.y), z])
 
     def candidates(self, points: np.ndarray, reach: float, displacement: float) -> np.ndarray:
@@ -81,13 +93,15 @@ class WallLattice:
         Args:
             points: (P, 3) positions (only x and z are used).
             reach: largest centre-to-centre distance of interest.
-            displacement: current x displacement of the wall.
+            displacement: current displacement of the wall along x, or ``(dx, dz)``.
         """
         if len(points) == 0:
             return np.zeros((0, 2), dtype=np.int64)
+        displacement, dz = _in_plane(displacement)
         kz = int(np.ceil(reach / self.spacing_z)) + 1
         kx = int(np.ceil(reach / self.spacing_x)) + 1
-        px, pz = points[:, 0:1], points[:, 2:3]  # (P, 1): broadcast against the offsets
+        # (P, 1): broadcast against the offsets; z measured in the displaced lattice
+        px, pz = points[:, 0:1], points[:, 2:3] - dz
         rows = np.floor(pz / self.spacing_z - 0.5).astype(np.int64) + np.arange(-kz, kz + 1)
         shift = np.mod(rows, 2) * self.row_shift + displacement  # (P, rows)
         cols0 = np.floor((px - shift) / self.spacing_x - 0.5).astype(np.int64)

@@ -60,10 +60,29 @@ def add_parser(subparsers) -> None:
     p.add_argument(
         "--xi-layered", type=float, default=0.5, help="smallest xi labelled 'layered' (default 0.5)"
     )
+    p.add_argument("--shear-direction", type=float, default=None, metavar="DEG",
+                   help="direction of the wall motion (degrees from x towards z) that the "
+                   "stripe angles refer to (default: the run's spec.json beside the "
+                   "trajectory, else 0)")  # fmt: skip
     p.add_argument("--no-rdf", action="store_true", help="skip the g(r) curves")
     p.add_argument("--no-figures", action="store_true", help="write structure.json only")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
+
+
+def _shear_direction(args) -> float:
+    """--shear-direction, else the protocol's direction in the run's spec.json, else 0."""
+    if args.shear_direction is not None:
+        if not math.isfinite(args.shear_direction):
+            raise ValueError(f"--shear-direction must be a finite angle, got "
+                             f"{args.shear_direction}")  # fmt: skip
+        return float(args.shear_direction)
+    spec = os.path.join(os.path.dirname(os.path.abspath(args.trajectory)), "spec.json")
+    try:
+        with open(spec, encoding="utf-8") as fh:
+            return float(json.load(fh).get("protocol", {}).get("direction", 0.0))
+    except (OSError, ValueError, TypeError, AttributeError):
+        return 0.0
 
 
 def run(args) -> int:
@@ -79,6 +98,7 @@ def run(args) -> int:
         if v is not None and not (math.isfinite(v) and v > 0):
             raise ValueError(f"--{name.replace('_', '-')} must be a positive number, got {v}")
     opts = AnalysisOptions(
+        shear_direction=_shear_direction(args),
         bin_width=args.bin_width,
         contact_tolerance=args.contact_tolerance,
         n_sigma=args.n_sigma,

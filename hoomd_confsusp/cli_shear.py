@@ -187,6 +187,11 @@ def add_parser(subparsers) -> None:
         help="steady: strain averaged at the end (default half of --strain)",
     )
     g.add_argument("--moving", choices=["top", "both"], default="top")
+    g.add_argument("--shear-direction", type=float, default=0.0, metavar="DEG",
+                   help="direction of the wall motion in the wall plane, degrees from x "
+                   "towards z (confined cells; default 0, the seed's); eta_star is then the "
+                   "viscosity along it and the summary adds eta_star_xy, eta_star_zy and "
+                   "eta_star_transverse")  # fmt: skip
     g.add_argument("--frames-per-cycle", type=int, default=10)
     g.add_argument("--samples-per-cycle", type=int, default=200)
     g = p.add_argument_group("integrator")
@@ -277,11 +282,12 @@ def spec_from_args(args) -> ShearCellSpec:
     if args.steady:
         analysed = args.strain / 2 if args.analysed_strain is None else args.analysed_strain
         protocol = SteadyShear(strain_total=args.strain, analysed_strain=analysed,
-                               moving=args.moving)  # fmt: skip
+                               moving=args.moving, direction=args.shear_direction)  # fmt: skip
     else:
         protocol = OscillatoryShear(gamma0=args.gamma0, cycles=args.cycles,
                                     analysed_cycles=args.analysed_cycles,
-                                    moving=args.moving, frequency=args.frequency)  # fmt: skip
+                                    moving=args.moving, frequency=args.frequency,
+                                    direction=args.shear_direction)  # fmt: skip
     if args.integrator == "overdamped":
         integrator = Overdamped(args.max_displacement, args.max_strain_step, args.self_drag,
                                 tolerance=args.tolerance, solver=args.solver)  # fmt: skip

@@ -124,6 +124,22 @@ class Wall:
             raise ValueError("wall.particle_diameter: must not exceed the suspension diameter")
 
 
+def _check_direction(direction) -> None:
+    try:
+        ok = math.isfinite(float(direction))
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ValueError(f"protocol.direction: expected a finite angle in degrees, got "
+                         f"{direction!r}")  # fmt: skip
+
+
+def shear_direction(protocol) -> np.ndarray:
+    """Unit vector (3,) of the wall motion, (cos theta, 0, sin theta)."""
+    theta = math.radians(float(getattr(protocol, "direction", 0.0)))
+    return np.array([math.cos(theta), 0.0, math.sin(theta)])
+
+
 @dataclasses.dataclass(frozen=True)
 class OscillatoryShear:
     """Oscillatory shear by moving the walls: top-wall displacement u(t) = gamma0 H sin(omega t).
@@ -136,15 +152,21 @@ class OscillatoryShear:
         moving: ``"top"`` (bottom wall fixed) or ``"both"`` (walls move by -+u/2).
         frequency: physical frequency [Hz], informational (seed: 1 Hz); the dynamics
             use omega = gammadot_0 / gamma0 in reduced time.
+        direction: angle of the wall motion in the wall plane [degrees], from x towards
+            z: the walls move along (cos, 0, sin) (the seed: 0; confined cells only).
     """
+
+    _OMIT_AT_DEFAULT = ("direction",)
 
     gamma0: float = 1.0
     cycles: float = 10.0
     analysed_cycles: int = 1
     moving: str = "top"
     frequency: float = 1.0
+    direction: float = 0.0
 
     def __post_init__(self):
+        _check_direction(self.direction)
         _validate.positive("protocol.gamma0", self.gamma0)
         _validate.positive("protocol.cycles", self.cycles)
         if int(self.analysed_cycles) != self.analysed_cycles or self.analysed_cycles < 1:
@@ -184,13 +206,19 @@ class SteadyShear:
         strain_total: accumulated strain to run.
         analysed_strain: the rheology averages over the last this much strain.
         moving: ``"top"`` or ``"both"``.
+        direction: angle of the wall motion in the wall plane [degrees], from x towards
+            z (confined cells only).
     """
+
+    _OMIT_AT_DEFAULT = ("direction",)
 
     strain_total: float = 10.0
     analysed_strain: float = 5.0
     moving: str = "top"
+    direction: float = 0.0
 
     def __post_init__(self):
+        _check_direction(self.direction)
         _validate.positive("protocol.strain_total", self.strain_total)
         _validate.positive("protocol.analysed_strain", self.analysed_strain)
         if self.moving not in ("top", "both"):
@@ -380,6 +408,12 @@ class ShearCellSpec:
                 raise ValueError(
                     f"gap: H/2a = {self.gap} is smaller than one particle diameter; use gap >= 1"
                 )
+        if self.gap is None and float(getattr(self.protocol, "direction", 0.0)) != 0.0:
+            raise ValueError(
+                "protocol.direction: a bulk Lees-Edwards box shears along x only (the bulk "
+                "is isotropic in the x-z plane, so its reference needs no other direction); "
+                "use direction 0"
+            )
         for name, low in (("frames_per_cycle", 1), ("samples_per_cycle", 4), ("seed", 0),
                           ("replica", 0)):  # fmt: skip
             value = getattr(self, name)

@@ -66,6 +66,7 @@ from hoomd_confsusp.models import (
     OscillatoryShear,
     Overdamped,
     ShearCellSpec,
+    shear_direction,
 )
 from hoomd_confsusp.neighbors import neighbor_pairs
 from hoomd_confsusp.resistance import pair_resistance
@@ -120,7 +121,10 @@ class ShearCell:
             spec.lubrication, enabled=spec.lubrication.enabled and spec.wall.lubrication
         )
         self.skin = 0.2 * float(self.radii.min())
-        #: run the inertial integrator's steps in C++ where it can (bulk, rough walls)
+        #: unit vector of the wall motion (cos theta, 0, sin theta)
+        self.direction = shear_direction(spec.protocol)
+        #: run the inertial integrator's steps in C++ where it can (bulk, rough walls,
+        #: shear along x)
         self.use_native = True
         self._pairs = None
         self._pairs_ref = None
@@ -152,9 +156,14 @@ class ShearCell:
         return (-0.5 * u, 0.5 * u) if self.spec.protocol.moving == "both" else (0.0, u)
 
     def wall_velocities(self, t: float) -> tuple[float, float]:
-        """X velocity of the bottom and the top wall."""
+        """Velocity of the bottom and the top wall along the shear direction."""
         v = self.strain_rate(t) * self.cell.H
         return (-0.5 * v, 0.5 * v) if self.spec.protocol.moving == "both" else (0.0, v)
+
+    def wall_offsets(self, t: float) -> list[tuple[float, float]]:
+        """In-plane displacement (dx, dz) of the bottom and the top wall."""
+        d = self.direction
+        return [(u * d[0], u * d[2]) for u in self.wall_displacements(t)]
 
     def box_at(self, t: float) -> Box:
         """The box at time t (Lees-Edwards images follow the imposed strain)."""
@@ -164,17 +173,23 @@ class ShearCell:
         return b
 
     def imposed_flow(self, positions: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """U_inf and w_inf at the sphere centres: the linear profile between the walls."""
+        """U_inf and w_inf at the sphere centres: the linear profile between the walls.
+
+        Along the shear direction d = (cos theta, 0, sin theta): U_inf = u(y) d, and the
+        vorticity of that profile, w_inf = gammadot/2 (d_z, 0, -d_x).
+        """
         gd = self.strain_rate(t)
-        u = np.zeros_like(positions)
+        d = self.direction
         if self.spec.bulk:
-            u[:, 0] = gd * positions[:, 1]
+            speed = gd * positions[:, 1]
         else:
             ub, ut = self.wall_velocities(t)
             y0, y1 = self.cell.y_surfaces
-            u[:, 0] = ub + (positions[:, 1] - y0) / (y1 - y0) * (ut - ub)
+            speed = ub + (positions[:, 1] - y0) / (y1 - y0) * (ut - ub)
+        u = speed[:, None] * d
         w = np.zeros_like(positions)
-        w[:, 2] = -0.5 * gd
+        w[:, 0] = 0.5 * gd * d[2]
+        w[:, 2] = -0.5 * gd * d[0]
         return u, w
 
     # -- neighbour lists ---------------------------------------------------------------
@@ -193,6 +208,7 @@ class ShearCell:
     def _wall_candidates(self, t: float):
         """Per rough wall: (sphere index, wall particle index) pairs within reach."""
         disp = self.wall_displacements(t)
+        offsets = self.wall_offsets(t)
         pos = self.positions
         if self._wall_pairs is not None:
             moved = np.max(np.linalg.norm(pos - self._wall_ref[0], axis=1))
@@ -206,7 +222,7 @@ class ShearCell:
             y_gap = np.abs(pos[:, 1] - wall.y)
             near = np.nonzero(y_gap < self.radii + wall.radius + self.lub.h_max + self.skin)[0]
             side = 0 if wall.side < 0 else 1
-            cand = wall.candidates(pos[near], reach, disp[side])
+            cand = wall.candidates(pos[near], reach, offsets[side])
             out.append(np.column_stack([near[cand[:, 0]], cand[:, 1]]) if len(cand) else cand)
         self._wall_pairs = out
         self._wall_ref = (pos.copy(), disp)
@@ -245,8 +261,9 @@ class ShearCell:
         if self.spec.bulk:
             return [None, None]
         out = []
-        disp = self.wall_displacements(t)
+        offsets = self.wall_offsets(t)
         wv = self.wall_velocities(t)
+        d = self.direction
         if self.cell.walls:
             lists = self._wall_candidates(t)
             for side, (wall, pairs, (uniq, cp)) in enumerate(
@@ -256,8 +273,8 @@ class ShearCell:
                     out.append(None)
                     continue
                 m = len(uniq)
-                out.append((cp, wall.positions(disp[side], uniq), np.full(m, wall.radius),
-                            np.tile([wv[side], 0.0, 0.0], (m, 1)), np.zeros(3)))  # fmt: skip
+                out.append((cp, wall.positions(offsets[side], uniq), np.full(m, wall.radius),
+                            np.tile(wv[side] * d, (m, 1)), np.zeros(3)))  # fmt: skip
             return out
         big = self.SMOOTH_WALL_RADIUS * float(self.radii.max())
         reach = self.lub.h_max * float(self.radii.max()) + self.skin
@@ -273,8 +290,7 @@ class ShearCell:
             m = len(near)
             cp = (near.astype(np.int32), (self.n + np.arange(m)).astype(np.int32))
             lever = np.array([0.0, sign * big, 0.0])
-            out.append((cp, ppos, np.full(m, big), np.tile([wv[side], 0.0, 0.0], (m, 1)),
-                        lever))  # fmt: skip
+            out.append((cp, ppos, np.full(m, big), np.tile(wv[side] * d, (m, 1)), lever))
         return out
 
     def evaluate(self, vel: np.ndarray, omg: np.ndarray, t: float) -> Evaluation:
@@ -417,7 +433,9 @@ class ShearCell:
         # a fresh factor at every call: a run resumed from a checkpoint (taken between
         # calls) then repeats exactly the solves of an uninterrupted one
         self._factor.reset()
-        if isinstance(integ, Inertial) and self.use_native and (self.spec.bulk or self.cell.walls):
+        along_x = self.direction[2] == 0.0 and self.direction[0] > 0.0
+        if (isinstance(integ, Inertial) and self.use_native and along_x
+                and (self.spec.bulk or self.cell.walls)):  # fmt: skip
             self._advance_native(t_target, max_steps)
             return
         while self.time < t_target - 1e-12:
@@ -556,8 +574,8 @@ class ShearCell:
         V = self.cell.stress_volume
         area = self.spec.Lx * self.spec.Lz
         y_mid = None if self.spec.bulk else 0.5 * sum(self.cell.y_surfaces)
-        drag_xy = drag_stress_xy(self.positions[:, 1], ev.force_drag[:, 0], V, y_mid,
-                                 self.cell.box.Ly)  # fmt: skip
+        drag_xy, drag_zy = (drag_stress_xy(self.positions[:, 1], ev.force_drag[:, k], V, y_mid,
+                                           self.cell.box.Ly) for k in (0, 2))  # fmt: skip
         s_h = -ev.virial_hydro / V
         s_c = -ev.virial_contact / V
         out = {
@@ -578,6 +596,14 @@ class ShearCell:
             "wall_force_top_x": float(ev.wall_force_top[0]) / area,
             "wall_force_top_y": float(ev.wall_force_top[1]) / area,
             "drag_force_x": float(ev.force_drag[:, 0].sum()) / area,
+            # the transverse components (z, y): the response across an x drive, and the
+            # second column of the in-plane viscosity tensor for other directions
+            "stress_zy_hydro": float(s_h[1, 2]),
+            "stress_zy_contact": float(s_c[1, 2]),
+            "stress_zy_drag": drag_zy,
+            "wall_force_bottom_z": float(ev.wall_force_bottom[2]) / area,
+            "wall_force_top_z": float(ev.wall_force_top[2]) / area,
+            "drag_force_z": float(ev.force_drag[:, 2].sum()) / area,
             "overlap_mean": ev.overlap_sum / ev.n_contacts if ev.n_contacts else 0.0,
             "overlap_max": ev.overlap_max,
             "contacts": float(ev.n_contacts),
@@ -587,11 +613,14 @@ class ShearCell:
         if overdamped:
             # the other split (LF_DEM's): contacts with the lubrication stress of the motion
             # they drive, and the lubrication stress of the motion the imposed flow drives
-            driven = float(-w_driven[1, 0] / V)
-            out["stress_xy_hydro_contact_driven"] = driven
-            out["stress_xy_contact_total"] = out["stress_xy_contact"] + driven
-            out["stress_xy_hydro_flow_driven"] = out["stress_xy_hydro"] - driven
+            for c, k in (("x", 0), ("z", 2)):
+                driven = float(-w_driven[1, k] / V)
+                out[f"stress_{c}y_hydro_contact_driven"] = driven
+                out[f"stress_{c}y_contact_total"] = out[f"stress_{c}y_contact"] + driven
+                out[f"stress_{c}y_hydro_flow_driven"] = out[f"stress_{c}y_hydro"] - driven
         out["stress_xy_wall"] = 0.5 * (out["wall_force_top_x"] - out["wall_force_bottom_x"])
+        out["stress_zy"] = out["stress_zy_hydro"] + out["stress_zy_contact"]
+        out["stress_zy_wall"] = 0.5 * (out["wall_force_top_z"] - out["wall_force_bottom_z"])
         return out
 
     def frame(self, log: dict[str, float]) -> gsd.hoomd.Frame:
@@ -606,13 +635,13 @@ class ShearCell:
         inertia = 0.4 * self._frame_mass() * self.radii**2
         moment = [np.repeat(inertia[:, None], 3, 1)]
         angmom = [np.column_stack([np.zeros(self.n), 2.0 * inertia[:, None] * self.omegas])]
-        disp = self.wall_displacements(self.time)
+        offsets = self.wall_offsets(self.time)
         wv = self.wall_velocities(self.time)
         for side, wall in enumerate(c.walls):
-            pos.append(wall.positions(disp[side]))
+            pos.append(wall.positions(offsets[side]))
             typeid.append(np.full(wall.n, c.types.index(wall.type_name), dtype=np.int32))
             diam.append(np.full(wall.n, 2 * wall.radius))
-            vel.append(np.tile([wv[side], 0.0, 0.0], (wall.n, 1)))
+            vel.append(np.tile(wv[side] * self.direction, (wall.n, 1)))
             angmom.append(np.zeros((wall.n, 4)))
             moment.append(np.zeros((wall.n, 3)))
         pos = np.vstack(pos)
@@ -912,17 +941,25 @@ def rheology_summary(spec: ShearCellSpec, log: dict[str, np.ndarray]) -> dict:
     p = spec.protocol
     t = log["time"]
     out = {}
-    parts = {
-        "": log["stress_xy"],
-        "_hydro": log["stress_xy_hydro"],
-        "_contact": log["stress_xy_contact"],
-        "_drag": log["stress_xy_drag"],
-        "_wall": log["stress_xy_wall"],
-    }
+    d = shear_direction(p)
+    along_x = d[2] == 0.0 and d[0] > 0.0
+
+    def along(suffix):
+        # the stress along the shear direction d: sigma_yx d_x + sigma_yz d_z
+        xy = log["stress_xy" + suffix]
+        return xy if along_x else d[0] * xy + d[2] * log["stress_zy" + suffix]
+
+    parts = {s: along(s) for s in ("", "_hydro", "_contact", "_drag", "_wall")}
     # the contacts-with-their-hydrodynamic-response split (overdamped runs since 0.2)
     for suffix in ("_contact_total", "_hydro_flow_driven"):
-        if "stress_xy" + suffix in log:
-            parts[suffix] = log["stress_xy" + suffix]
+        if "stress_xy" + suffix in log and (along_x or "stress_zy" + suffix in log):
+            parts[suffix] = along(suffix)
+    if "stress_zy" in log:
+        # the in-plane viscosity tensor's components for this drive, and the response
+        # across it (-d_z sigma_yx + d_x sigma_yz)
+        parts["_xy"] = log["stress_xy"]
+        parts["_zy"] = log["stress_zy"]
+        parts["_transverse"] = -d[2] * log["stress_xy"] + d[0] * log["stress_zy"]
     if isinstance(p, OscillatoryShear):
         for suffix, s in parts.items():
             cv = complex_viscosity(t, s, p.gamma0, p.omega, p.analysed_cycles,
@@ -1093,6 +1130,7 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
     bar.close()
     log = _read_log(logf, n_samples)
     completed = bool(not stopped and abs(sim.time - total) < 1e-9 * period)
+    segment = time.perf_counter() - t_wall0  # one reading: total = earlier + this segment
     summary = {
         "spec": spec.to_dict(),
         "version": __version__,
@@ -1106,8 +1144,8 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         "H": sim.cell.H,
         "steps": sim.step,
         "time": sim.time,
-        "wall_time_s": wall_time_before + time.perf_counter() - t_wall0,
-        "wall_time_segment_s": time.perf_counter() - t_wall0,
+        "wall_time_s": wall_time_before + segment,
+        "wall_time_segment_s": segment,
         # CPU seconds of this process (one thread), all segments: what a job costs
         "cpu_time_s": cpu_time_before + time.process_time() - t_cpu0,
         "peak_rss_mb": _peak_rss_mb(),

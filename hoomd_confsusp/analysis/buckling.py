@@ -15,8 +15,9 @@ Thermal, uncorrelated displacements give a flat ``S_u`` equal to ``<u^2>``.
 Reported per layer: the stripe wavevector q* (the maximum of S_u over
 ``0 < |q| <= 2 pi / (lambda_min d_max)``, half plane ``q_x >= 0``), the
 wavelength ``2 pi / |q*|``, the amplitude A, the angle between the stripes and
-the flow direction x (stripes run perpendicular to q*, so q* along z means
-stripes aligned with the flow and an angle of 0 degrees), and the contrast
+the shear direction (x, or ``shear_direction`` degrees from x towards z; stripes
+run perpendicular to q*, so for shear along x q* along z means stripes aligned
+with the flow and an angle of 0 degrees), and the contrast
 ``S_u(q*) / mean S_u``. A layer is *buckled* when ``A >= amplitude_threshold``
 (default 0.05 d_max) and the contrast is at least ``contrast_threshold``
 (default 20; for uncorrelated noise the largest of ~1000 exponentially
@@ -46,7 +47,8 @@ class StripeResult:
         q: the peak wavevector ``(q_x, q_z)``.
         wavelength: ``2 pi / |q|``.
         amplitude: buckle amplitude A.
-        angle_deg: angle between stripes and the flow (x) axis, 0 to 90 degrees.
+        angle_deg: angle between the stripes and the shear direction, 0 (along) to 90
+            (across) degrees.
         contrast: ``S_u(q*) / mean S_u``.
         buckled: whether the thresholds are met.
         qx: the q_x grid (for maps), or None.
@@ -123,6 +125,7 @@ def layer_stripes(
     amplitude_threshold: float = 0.05,
     contrast_threshold: float = 20.0,
     keep_maps: bool = False,
+    shear_direction: float = 0.0,
     **kwargs,
 ) -> list[StripeResult]:
     """Stripe wavelength, amplitude and angle of every layer.
@@ -135,6 +138,8 @@ def layer_stripes(
         amplitude_threshold: buckle amplitude threshold, in d_max.
         contrast_threshold: peak-to-mean ratio of S_u required for "buckled".
         keep_maps: keep the S_u grids in the results (for figures).
+        shear_direction: direction of the wall motion [degrees from x towards z] to
+            which ``angle_deg`` refers (a run's ``protocol.direction``).
         **kwargs: arguments of :func:`~hoomd_confsusp.analysis.layering.layering_order`.
 
     Returns:
@@ -171,7 +176,10 @@ def layer_stripes(
         amp = 2.0 * abs(f[i, k]) / n
         mean_s = float(np.nanmean(s))
         contrast = float(s[i, k] / mean_s) if mean_s > 0 else 0.0
-        angle = float(np.degrees(np.arctan2(abs(q[0]), abs(q[1]))))
+        # the stripes run along t = (q_z, -q_x) / |q|; d = (cos, sin) is the shear
+        theta = np.radians(shear_direction)
+        along = abs(q[1] * np.cos(theta) - q[0] * np.sin(theta)) / np.hypot(*q)
+        angle = float(np.degrees(np.arccos(min(1.0, along))))
         out.append(
             StripeResult(
                 layer=layer,

@@ -50,6 +50,8 @@ class AnalysisOptions:
         contact_tolerance: contact gap tolerance in the frame's length unit
             (default 0.01 d_max).
         lambda_min: shortest stripe wavelength.
+        shear_direction: direction of the wall motion [degrees from x towards z] that the
+            stripe angles refer to (a run's ``protocol.direction``).
         rdf_bins: bins of the g(r) curves.
         rdf_r_max: range of the overall g(r), frame length unit (default 2.5 d_max).
         compute_rdf: whether to compute the g(r) curves.
@@ -62,6 +64,7 @@ class AnalysisOptions:
     half_width: float = 0.5
     contact_tolerance: float | None = None
     lambda_min: float = 1.5
+    shear_direction: float = 0.0
     rdf_bins: int = 100
     rdf_r_max: float | None = None
     compute_rdf: bool = True
@@ -160,7 +163,8 @@ def analyze_frame(
     used = lay if layers_from is None else layers_from
     labels = assign_layers(conf, layering=used)
     order = layer_bond_order(conf, labels=labels)
-    stripes = layer_stripes(conf, labels=labels, lambda_min=o.lambda_min, keep_maps=keep_maps)
+    stripes = layer_stripes(conf, labels=labels, lambda_min=o.lambda_min, keep_maps=keep_maps,
+                            shear_direction=o.shear_direction)  # fmt: skip
     br = find_bridges(conf, tolerance=o.contact_tolerance)
     g = (
         compute_rdf(conf, labels=labels, r_max=o.rdf_r_max, bins=o.rdf_bins)

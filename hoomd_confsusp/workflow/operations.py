@@ -315,13 +315,17 @@ def structure_unguarded(job, progress: bool = False, figure: bool = True) -> dic
         J.set_document(job, "structure", rec, "structure")
         J.write_json(job, J.STRUCTURE_FILE, rec)
         return rec
-    from hoomd_confsusp.analysis.trajectory import analyze_trajectory
+    from hoomd_confsusp.analysis.trajectory import AnalysisOptions, analyze_trajectory
 
     path = J.fn(job, J.TRAJECTORY_FILE)
     if not os.path.isfile(path):
         raise J.JobError(job, "structure", f"{J.TRAJECTORY_FILE} is missing; run shear")
+    # stripe angles relative to the job's shear direction
+    direction = float(getattr(J.load_spec(job, "structure").protocol, "direction", 0.0))
+    options = AnalysisOptions(shear_direction=direction) if direction else None
     try:
-        ta = analyze_trajectory(path, frames=STRUCTURE_FRAMES, progress=progress)
+        ta = analyze_trajectory(path, frames=STRUCTURE_FRAMES, options=options,
+                                progress=progress)  # fmt: skip
     except (ValueError, OSError, RuntimeError) as err:
         raise J.JobError(job, "structure", f"cannot analyse {J.TRAJECTORY_FILE}: {err}") from None
     av = ta.averages()

@@ -27,6 +27,18 @@ def test_stripes_along_flow_have_zero_angle():
     assert s.wavelength == pytest.approx(2 * np.pi / q[1])
 
 
+@pytest.mark.parametrize("shear", [0.0, 30.0, 90.0, 120.0, -60.0, 200.0])
+def test_stripe_angle_relative_to_the_shear_direction(shear):
+    # an oblique buckle: its stripes run perpendicular to the imposed wavevector q
+    c, q = synthetic.buckled_layer(nx=40, nz=40, mode=(2, 3), amplitude=0.2)
+    stripes = np.degrees(np.arctan2(q[1], q[0])) + 90.0  # from x towards z
+    (s,) = layer_stripes(c, shear_direction=shear)
+    # the acute angle between two lines, computed from the imposed wavevector
+    want = abs((stripes - shear + 90.0) % 180.0 - 90.0)
+    assert s.angle_deg == pytest.approx(want, abs=1e-6)
+    assert 0.0 <= s.angle_deg <= 90.0
+
+
 def test_noisy_flat_layers_are_not_buckled():
     c = synthetic.layered_crystal(2, nx=16, nz=16, noise=0.1, seed=4)
     out = layer_stripes(c)

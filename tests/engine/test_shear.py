@@ -410,7 +410,7 @@ def test_reused_cholesky_follows_the_direct_trajectory():
     assert f1.iterations > 0  # the reused factor was used, not only fresh ones
 
 
-@pytest.mark.parametrize("displacement", [0.0, 0.37, -5.3])
+@pytest.mark.parametrize("displacement", [0.0, 0.37, -5.3, (0.37, 0.21), (-1.2, 4.9)])
 def test_wall_candidates_match_a_brute_force_search(displacement):
     from hoomd_confsusp.cell import WallLattice
 
@@ -485,3 +485,67 @@ def test_summary_reports_both_stress_splits(tmp_path):
                   summary["eta_double_prime_hydro_flow_driven"]
                   + summary["eta_double_prime_contact_total"])  # fmt: skip
     assert abs(lhs - rhs) < 1e-9 * abs(lhs)
+
+
+def _rotated_cell_pair(wall_kind):
+    """A confined cell sheared along x and the same cell rotated by 90 degrees about y
+    (x -> z, z -> -x) and sheared along z."""
+    kw = dict(gap=2.0, phi=0.35, Lx=6.0, Lz=6.0, samples_per_cycle=24, frames_per_cycle=4,
+              wall=Wall(kind=wall_kind, lubrication=True),
+              integrator=Overdamped(max_displacement=5e-3, max_strain_step=1e-2,
+                                    self_drag=1.0, solver="cholesky"))  # fmt: skip
+    spec_x = ShearCellSpec(protocol=OscillatoryShear(cycles=0.1), **kw)
+    spec_z = ShearCellSpec(protocol=OscillatoryShear(cycles=0.1, direction=90.0), **kw)
+    cell = build_cell(spec_x)
+    rot = np.column_stack([-cell.positions[:, 2], cell.positions[:, 1], cell.positions[:, 0]])
+    cell_z = dataclasses.replace(cell, spec=spec_z, positions=rot)
+    return ShearCell(spec_x, cell), ShearCell(spec_z, cell_z)
+
+
+def test_shear_along_z_is_shear_along_x_rotated():
+    # smooth walls are isotropic in the plane, so a rotation by 90 degrees about y maps
+    # the x-sheared run onto the z-sheared one: positions R x(t), sigma_zy = sigma_xy
+    sx, sz = _rotated_cell_pair("smooth")
+    for k in range(1, 4):
+        t = 0.1 * sx.spec.protocol.period * k / 3
+        sx.advance(t)
+        sz.advance(t)
+    px = sx.positions
+    want = np.column_stack([-px[:, 2], px[:, 1], px[:, 0]])
+    d = sz.positions - want
+    for ax in (0, 2):  # compare modulo the periodic lengths
+        d[:, ax] -= 6.0 * np.round(d[:, ax] / 6.0)
+    assert np.abs(d).max() < 1e-9
+    lx, lz = sx.sample(), sz.sample()
+    scale = abs(lx["stress_xy"])
+    assert scale > 0
+    for part in ("", "_hydro", "_contact", "_wall", "_drag"):
+        assert lz["stress_zy" + part] == pytest.approx(lx["stress_xy" + part], abs=1e-9 * scale)
+        assert lz["stress_xy" + part] == pytest.approx(-lx["stress_zy" + part], abs=1e-9 * scale)
+
+
+def test_oblique_shear_summary_projects_on_the_drive(tmp_path):
+    spec = small_spec(protocol=OscillatoryShear(cycles=1.0, direction=30.0))
+    summary = run_shear(spec, tmp_path, progress=False)
+    log = _read_log(tmp_path / "log.gsd")
+    c, s = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
+    # the wall moves along (cos, 0, sin): its logged traction points that way
+    assert np.any(np.abs(log["stress_zy_wall"]) > 0)
+    # eta_star is the viscosity along the drive: its complex value is c eta_xy + s eta_zy
+    along = complex(summary["eta_prime"], summary["eta_double_prime"])
+    xy = complex(summary["eta_prime_xy"], summary["eta_double_prime_xy"])
+    zy = complex(summary["eta_prime_zy"], summary["eta_double_prime_zy"])
+    assert abs(along - (c * xy + s * zy)) < 1e-9 * abs(along)
+    # an isotropic random cell responds mostly along the drive
+    assert summary["eta_star_transverse"] < 0.5 * summary["eta_star"]
+
+
+def test_bulk_refuses_another_shear_direction():
+    with pytest.raises(ValueError, match="direction"):
+        ShearCellSpec(gap=None, protocol=OscillatoryShear(direction=45.0))
+    with pytest.raises(ValueError, match="direction"):
+        OscillatoryShear(direction=float("nan"))
+    # the default direction stays out of the state point (existing job ids are kept)
+    assert "direction" not in ShearCellSpec().to_dict()["protocol"]
+    assert ShearCellSpec(protocol=OscillatoryShear(direction=90.0)).to_dict()["protocol"][
+        "direction"] == 90.0  # fmt: skip
