@@ -18,6 +18,7 @@ COMMAND_MODULES = [
     "cli_brownian",
     "cli_demo",
     "cli_stokesian",
+    "cli_experiment",
 ]
 
 

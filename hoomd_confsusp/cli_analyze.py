@@ -13,6 +13,13 @@ xi: with several frames, the peaks are found in the height histogram pooled over
 xi is 0); every frame's layers, psi_4/psi_6, stripes and regime label come from those
 peaks. The printed line and ``structure.json["layering"]`` give that xi, its source, and
 the per-frame mean beside it.
+
+Effective strain: where the frames log their times and the drive's frequency is known
+(the shear engine's runs, ``confsusp import-tracks`` output), ``structure.json`` also
+holds ``effective_strain`` (:func:`hoomd_confsusp.analysis.strain.effective_strain` over
+the same frames: the strain amplitude and phase the suspension feels, the slip at each
+wall, the effective strain rate) and a line is printed; otherwise the record says why
+not. ``--no-strain`` skips it.
 """
 
 from __future__ import annotations
@@ -65,6 +72,9 @@ def add_parser(subparsers) -> None:
                    "stripe angles refer to (default: the run's spec.json beside the "
                    "trajectory, else 0)")  # fmt: skip
     p.add_argument("--no-rdf", action="store_true", help="skip the g(r) curves")
+    p.add_argument(
+        "--no-strain", action="store_true", help="skip the effective strain and wall slip"
+    )
     p.add_argument("--no-figures", action="store_true", help="write structure.json only")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
@@ -108,6 +118,9 @@ def run(args) -> int:
     result = analyze_trajectory(
         args.trajectory, frames=args.frames, options=opts, progress=not args.no_progress
     )
+    strain_rec = None
+    if not args.no_strain:
+        strain_rec = _strain_record(args.trajectory, args.frames, args.shear_direction)
     os.makedirs(args.out, exist_ok=True)
     doc = {
         "schema": "hoomd_confsusp.structure/1",
@@ -116,6 +129,8 @@ def run(args) -> int:
         "options": opts.to_dict(),
         **result.to_dict(),
     }
+    if strain_rec is not None:
+        doc["effective_strain"] = strain_rec
     path = os.path.join(args.out, "structure.json")
     with open(path, "w") as fh:
         json.dump(json_safe(doc), fh, indent=1, allow_nan=False)
@@ -175,6 +190,39 @@ def run(args) -> int:
             "frames (e.g. --frames last:10) for the 5-sigma peak test",
             file=sys.stdout,
         )
+    if strain_rec is not None:
+        if strain_rec["available"]:
+            imp = strain_rec["gamma_imposed"]
+            slip = [strain_rec[f"slip_{k}_fraction"] for k in ("bottom", "top")]
+            print(
+                f"effective strain = {strain_rec['gamma_eff']:.4g} (phase "
+                f"{strain_rec['gamma_eff_phase']:+.3f} rad"
+                + ("" if imp is None else f", imposed {imp:.4g}")
+                + ")"
+                + ("" if None in slip else f", slip {100 * slip[0]:.1f} % (bottom), "
+                   f"{100 * slip[1]:.1f} % (top) of the wall displacement"),
+                file=sys.stdout,
+            )  # fmt: skip
+        else:
+            print(f"effective strain: not computed ({strain_rec['reason']})", file=sys.stdout)
     for w in written:
         print(f"wrote {w}")
     return 0
+
+
+def _strain_record(path, frames, direction=None) -> dict:
+    """Effective strain over the analysed frames, or why it cannot be computed.
+
+    ``direction`` (degrees) overrides the flow direction of the run's spec.json.
+    """
+    import warnings
+
+    from .analysis.strain import effective_strain
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            r = effective_strain(path, frames=frames, direction=direction)
+    except ValueError as err:
+        return {"available": False, "reason": str(err)}
+    return {"available": True, **r.to_dict()}

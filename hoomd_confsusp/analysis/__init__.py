@@ -13,6 +13,8 @@ box, and returns numpy arrays or small dataclasses. Modules:
 * :mod:`.rdf`: overall and in-layer radial distribution functions;
 * :mod:`.regime`: a structural regime label per frame;
 * :mod:`.trajectory`: all of the above per frame and over a trajectory;
+* :mod:`.strain`: effective strain, velocity profile and wall slip from displacements
+  between frames;
 * :mod:`.figures`: PNG figures;
 * :mod:`.synthetic`: configurations with known structure (for tests and demos).
 
@@ -34,6 +36,7 @@ from .layering import LayeringResult, assign_layers, find_layer_peaks, layering_
 from .profiles import DensityProfile, density_profile
 from .rdf import RDFResult, rdf, slab_rdf
 from .regime import RegimeThresholds, classify_regime
+from .strain import StrainResult, TrackedFrames, effective_strain
 from .trajectory import (
     AnalysisOptions,
     FrameAnalysis,
@@ -54,7 +57,9 @@ __all__ = [
     "LayeringResult",
     "RDFResult",
     "RegimeThresholds",
+    "StrainResult",
     "StripeResult",
+    "TrackedFrames",
     "TrajectoryAnalysis",
     "analyze_frame",
     "analyze_trajectory",
@@ -65,6 +70,7 @@ __all__ = [
     "contact_network",
     "density_profile",
     "displacement_structure_factor",
+    "effective_strain",
     "find_layer_peaks",
     "from_arrays",
     "from_frame",

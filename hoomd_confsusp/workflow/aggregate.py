@@ -59,6 +59,7 @@ def job_record(job, warn=None) -> dict | None:
               "peak_rss_mb"):  # fmt: skip
         rec[k] = rheo.get(k)
     rec["eta_prime_hydro"] = _prime_hydro(job, rheo)
+    rec.update(strain_record(rheo))
     rec.update(stokesian_record(job, warn))
     if struct.get("applicable"):
         for k in ("xi", "xi_std", "n_bridges", "n_bridges_std", "n_layers", "psi6",
@@ -69,6 +70,23 @@ def job_record(job, warn=None) -> dict | None:
         rec["trajectory"] = traj if os.path.isfile(traj) else None
         rec["reference_diameter"] = struct.get("reference_diameter")
     return rec
+
+
+#: Keys of a job record taken from ``rheology.json["effective_strain"]``.
+STRAIN_KEYS = ("gamma_eff", "gamma_eff_err", "slip_bottom_fraction", "slip_top_fraction",
+               "eta_star_effective")  # fmt: skip
+
+
+def strain_record(rheo: dict) -> dict:
+    """The effective strain, wall slip and effective |eta*| of a job (empty if none)."""
+    es = rheo.get("effective_strain")
+    if not isinstance(es, dict) or not es.get("available"):
+        return {}
+    out = {}
+    for k in STRAIN_KEYS:
+        v = es.get(k)
+        out[k] = float(v) if isinstance(v, (int, float)) and math.isfinite(v) else None
+    return out
 
 
 def _prime_hydro(job, rheo: dict):
@@ -163,7 +181,11 @@ def summarize(records: list[dict]) -> list[dict]:
         over eta_f) and the Stokesian ``sd_eta`` (SD, stresslet estimator),
         ``sd_eta_wall`` (SD, wall force) and ``sd_eta_lr_frozen`` (the
         lubrication-repulsion model on the same Brownian frames), over eta_f, with
-        errors (replica standard error, else the standard error over frames).
+        errors (replica standard error, else the standard error over frames); and the
+        effective strain ``gamma_eff`` (with ``gamma_eff_err``), the slip at each wall as
+        a share of the wall displacement (``slip_bottom_fraction``,
+        ``slip_top_fraction``) and ``eta_star_effective`` (|eta*| normalised with the
+        effective strain), replica means, where the jobs have them.
     """
     groups = defaultdict(list)
     for rec in records:
@@ -194,6 +216,11 @@ def summarize(records: list[dict]) -> list[dict]:
                                                 [x.get(k + "_err") for x in recs])  # fmt: skip
         row["sd_n"], _ = _mean_err([x.get("sd_n") for x in recs])
         row["sd_frames"] = sum(x.get("sd_frames") or 0 for x in recs) or None
+        row["gamma_eff"], row["gamma_eff_err"] = _mean_err(
+            [x.get("gamma_eff") for x in recs], [x.get("gamma_eff_err") for x in recs]
+        )
+        for k in ("slip_bottom_fraction", "slip_top_fraction", "eta_star_effective"):
+            row[k], _ = _mean_err([x.get(k) for x in recs])
         for k in ("xi", "n_bridges"):
             row[k], row[k + "_err"] = _mean_err(
                 [x.get(k) for x in recs], [x.get(k + "_std") for x in recs]
@@ -253,7 +280,9 @@ TABLE_COLUMNS = ("phi", "r", "gap", "n_replicas", "eta_star", "eta_star_err", "e
                  "psi6", "regime", "overlap_max", "harmonic_ratio_3", "n_particles",
                  "lr_hydro", "lr_hydro_err", "sd_eta", "sd_eta_err", "sd_eta_wall",
                  "sd_eta_wall_err", "sd_eta_lr_frozen", "sd_eta_lr_frozen_err", "sd_n",
-                 "sd_frames", "synthetic", "series")  # fmt: skip
+                 "sd_frames", "synthetic", "series", "gamma_eff", "gamma_eff_err",
+                 "slip_bottom_fraction", "slip_top_fraction",
+                 "eta_star_effective")  # fmt: skip
 
 
 def write_table(rows: list[dict], path: str) -> str:

@@ -262,7 +262,9 @@ def shear_unguarded(job, progress: bool = True, engine=None) -> dict:
 def rheology_unguarded(job) -> dict:
     """Check the engine's ``summary.json``; store the rheology scalars.
 
-    Writes ``rheology.json`` and the job document key ``rheology``.
+    Writes ``rheology.json`` and the job document key ``rheology``, with the effective
+    strain and wall slip of the analysed cycles (:func:`effective_strain_of_job`) under
+    ``effective_strain`` and the viscosity normalised with it, ``eta_star_effective``.
 
     Raises:
         JobError: if ``summary.json`` is missing, corrupted, incomplete or not finite.
@@ -295,10 +297,34 @@ def rheology_unguarded(job) -> dict:
               "peak_rss_mb", "n_wall_particles"):  # fmt: skip
         if k in summary:
             out[k] = summary[k]
+    # the strain the suspension feels and the wall slip, from the trajectory (issue 18)
+    out["effective_strain"] = effective_strain_of_job(job, summary)
+    out["eta_star_effective"] = out["effective_strain"].get("eta_star_effective")
     J.set_document(job, "rheology", {k: v for k, v in out.items() if k != "eta_star_per_cycle"},
                    "rheology")  # fmt: skip
     J.write_json(job, J.RHEOLOGY_FILE, out)
     return out
+
+
+def effective_strain_of_job(job, summary: dict | None = None) -> dict:
+    """Effective strain and wall slip of a job's shear run over its analysed cycles.
+
+    :func:`hoomd_confsusp.analysis.strain.run_record` of ``trajectory.gsd``: the strain
+    amplitude and phase the suspension feels (whole gap), the imposed one (from the wall
+    particles' motion), the slip at each wall, the effective strain rate and
+    ``eta_star_effective = eta_star gamma0 / gamma_eff``. Never raises: a bulk box, the
+    synthetic engine's output, a missing trajectory or too few frames give
+    ``{"available": False, "reason": ...}``.
+
+    Args:
+        job: a signac job.
+        summary: the engine's ``summary.json`` (read if None).
+    """
+    if J.is_bulk(job):
+        return {"available": False, "reason": "bulk box: no walls"}
+    from hoomd_confsusp.analysis.strain import run_record
+
+    return run_record(J.fn(job, J.TRAJECTORY_FILE), summary)
 
 
 def structure_unguarded(job, progress: bool = False, figure: bool = True) -> dict:
