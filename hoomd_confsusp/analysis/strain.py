@@ -925,9 +925,10 @@ def run_record(path, summary: dict | None = None, frames=None) -> dict:
         frames: frame selection (default :func:`run_frames`, the analysed cycles).
 
     Returns:
-        ``{"available": True, **StrainResult.summary(), "eta_star_effective": ...,
-        "frames": ...}``, or ``{"available": False, "reason": ...}`` where the strain
-        cannot be determined (no trajectory, a bulk box, a steady drive, too few frames).
+        A dict: ``available`` True with the scalars of :meth:`StrainResult.summary`,
+        ``eta_star_effective``, ``frames`` and ``notes``; or ``available`` False with the
+        ``reason`` where the strain cannot be determined (no trajectory, a bulk box, a
+        steady drive, too few frames).
     """
     path = os.fspath(path)
     if summary is None:

@@ -62,8 +62,16 @@ def test_csv_to_gsd_to_analyze_matches_the_api(csv_file, tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "walls given at 2 and 10 um" in printed
     doc = json.loads((tmp_path / "an" / "structure.json").read_text())
-    ref = analyze_trajectory(reference_configurations(csv), progress=False,
-                             options=None)  # fmt: skip
+    confs = reference_configurations(csv)
+    import gsd.hoomd
+
+    with gsd.hoomd.open(str(gsd_path)) as traj:  # axes, signs, units, origin, box
+        for k in (0, len(confs) - 1):
+            np.testing.assert_allclose(traj[k].particles.position, confs[k].positions,
+                                       atol=2e-5)  # fmt: skip
+            np.testing.assert_allclose(traj[k].configuration.box[[0, 2]],
+                                       np.array(confs[k].box)[[0, 2]], rtol=1e-6)  # fmt: skip
+    ref = analyze_trajectory(confs, progress=False)
     lay = ref.layering_summary()
     assert doc["layering"]["n_layers"] == lay["n_layers"] == 4
     assert 0.3 < lay["xi"] < 0.99  # broad layers: xi is not saturated
@@ -173,6 +181,25 @@ def test_bad_units_raise_value_error_naming_the_option(kw, message, csv_file):
     with pytest.raises(ValueError) as info:
         experiment.read_tracks(csv, **args)
     assert message in str(info.value)
+
+
+def test_a_write_that_fails_midway_keeps_the_old_file(csv_file, tmp_path, monkeypatch):
+    csv, _ = csv_file
+    tr = experiment.read_tracks(csv, frame_interval=0.1, **UNITS)
+    out = tmp_path / "t.gsd"
+    out.write_bytes(b"an earlier result")
+    frames = tr.to_frames()
+
+    def failing(self):  # two frames written, then the disk is full
+        yield frames[0]
+        yield frames[1]
+        raise OSError("no space left on device")
+
+    monkeypatch.setattr(experiment.Tracks, "to_frames", failing)
+    with pytest.raises(OSError, match="no space"):
+        tr.write_gsd(out)
+    assert out.read_bytes() == b"an earlier result"
+    assert os.listdir(tmp_path) == ["t.gsd"]  # no temporary file left behind
 
 
 def test_cli_non_positive_pixel_size_exits_2(csv_file, tmp_path, capsys):
