@@ -308,8 +308,9 @@ def read_table(source, columns: dict | None = None):
                 f"{list(map(str, df.columns))})"
             )
         df = df.rename(columns=dict(columns))
-    # trackpy keeps 'frame' both as the index and as a column: use the column
-    df = df.reset_index(drop=True)
+    # trackpy may keep 'frame' as the index, beside or instead of the column
+    keep = df.index.name is not None and df.index.name not in df.columns
+    df = df.reset_index(drop=not keep)
     return df
 
 

@@ -230,3 +230,15 @@ def test_strain_cli_reports_and_refuses(csv_file, tmp_path, capsys):
     assert main(["strain", str(gsd_path)]) == 2
     assert "--frequency" in capsys.readouterr().err
     assert main(["strain", str(gsd_path), "--frequency", "1"]) == 0
+
+
+def test_a_dataframe_indexed_by_frame_is_read(csv_file):
+    csv, _ = csv_file
+    df = pd.read_csv(csv)
+    a = experiment.read_tracks(df, frame_interval=0.1, **UNITS)
+    b = experiment.read_tracks(df.set_index("frame"), frame_interval=0.1, **UNITS)
+    c = experiment.read_tracks(df.set_index("frame", drop=False).rename_axis("frame"),
+                               frame_interval=0.1, **UNITS)  # fmt: skip
+    for other in (b, c):
+        assert other.n_frames == a.n_frames
+        np.testing.assert_array_equal(other.positions[-1], a.positions[-1])
