@@ -11,6 +11,7 @@ from hoomd_confsusp.lubrication import FORMS, GAP_SCALES, OVERLAPPING, Lubricati
 from hoomd_confsusp.models import (
     DEFAULT_SELF_DRAG,
     Inertial,
+    NormalLoad,
     OscillatoryShear,
     Overdamped,
     ShearCellSpec,
@@ -194,6 +195,15 @@ def add_parser(subparsers) -> None:
                    "eta_star_transverse")  # fmt: skip
     g.add_argument("--frames-per-cycle", type=int, default=10)
     g.add_argument("--samples-per-cycle", type=int, default=200)
+    g = p.add_argument_group("normal load (a gap that follows the load; overdamped)")
+    g.add_argument("--normal-load", type=float, default=None, metavar="P",
+                   help="load per wall area P_N [eta_f gammadot_0]; --gap is then the "
+                   "initial gap")  # fmt: skip
+    g.add_argument("--normal-load-from-bulk", default=None, metavar="RUN",
+                   help="set P_N to the normal stress -sigma_yy of a finished bulk run's "
+                   "analysed cycles (the reservoir at the same phi)")  # fmt: skip
+    g.add_argument("--load-drag", type=float, default=1.0, metavar="ZETA",
+                   help="the walls' own drag per area [eta_f / a] (default 1)")  # fmt: skip
     g = p.add_argument_group("integrator")
     g.add_argument("--integrator", choices=["overdamped", "inertial"], default="overdamped")
     g.add_argument(
@@ -313,7 +323,22 @@ def spec_from_args(args) -> ShearCellSpec:
         replica=args.replica,
         frames_per_cycle=args.frames_per_cycle,
         samples_per_cycle=args.samples_per_cycle,
+        normal_load=_normal_load(args),
     )
+
+
+def _normal_load(args):
+    """The NormalLoad that --normal-load / --normal-load-from-bulk describe, or None."""
+    if args.normal_load is not None and args.normal_load_from_bulk is not None:
+        raise ValueError("--normal-load and --normal-load-from-bulk both set the load; "
+                         "give one")  # fmt: skip
+    if args.normal_load_from_bulk is not None:
+        from hoomd_confsusp.shear import bulk_normal_stress
+
+        return NormalLoad(bulk_normal_stress(args.normal_load_from_bulk), args.load_drag)
+    if args.normal_load is not None:
+        return NormalLoad(args.normal_load, args.load_drag)
+    return None
 
 
 def run(args) -> int:

@@ -239,6 +239,66 @@ class SteadyShear:
 
 
 @dataclasses.dataclass(frozen=True)
+class NormalLoad:
+    r"""A gap set by a normal load instead of prescribed: the walls move along y.
+
+    The two walls move apart or together symmetrically, at -+W/2 (W = dH/dt), with W from
+    the balance of the generalised force on the gap,
+
+    .. math::
+
+        Q - P_N A - \zeta_w W = 0, \qquad
+        Q = \tfrac12 (F^{\rm susp\to top}_y - F^{\rm susp\to bottom}_y),
+
+    Q being the mean outward force of the suspension on the walls (lubrication and
+    contacts, solved together with the spheres' velocities, so the squeeze of the films
+    at the walls is implicit), A = Lx Lz, and zeta_w the walls' own drag (their
+    mobility's inverse). At a steady gap the load balances the suspension's normal
+    stress on the walls, P_N = Q / A.
+
+    Attributes:
+        pressure: P_N, the load per wall area [eta_f gammadot_0] (positive squeezes):
+            a number, or a time series ``((t0, P0), (t1, P1), ...)`` interpolated
+            linearly in reduced time (held constant outside it).
+        drag_per_area: zeta_w / A [eta_f / a]: how fast the gap follows an imbalance
+            (a gap relaxes over about ``drag_per_area / |dP/dH|``, with P(H) the normal
+            stress against gap).
+    """
+
+    pressure: float | tuple = 1.0
+    drag_per_area: float = 1.0
+
+    def __post_init__(self):
+        _validate.positive("normal_load.drag_per_area", self.drag_per_area)
+        if isinstance(self.pressure, tuple | list):
+            pts = tuple(tuple(float(v) for v in p) for p in self.pressure)
+            if not pts or any(len(p) != 2 for p in pts):
+                raise ValueError("normal_load.pressure: a time series is a sequence of "
+                                 "(time, pressure) pairs")  # fmt: skip
+            t = np.array([p[0] for p in pts])
+            if not np.all(np.isfinite(np.array(pts))) or np.any(np.diff(t) <= 0):
+                raise ValueError("normal_load.pressure: times must be finite and increasing, "
+                                 "pressures finite")  # fmt: skip
+            object.__setattr__(self, "pressure", pts)
+        else:
+            try:
+                ok = math.isfinite(float(self.pressure))
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
+                raise ValueError(f"normal_load.pressure: expected a finite number or "
+                                 f"(time, pressure) pairs, got {self.pressure!r}")  # fmt: skip
+            object.__setattr__(self, "pressure", float(self.pressure))
+
+    def at(self, t: float) -> float:
+        """P_N at reduced time t."""
+        if isinstance(self.pressure, float):
+            return self.pressure
+        ts, ps = zip(*self.pressure, strict=True)
+        return float(np.interp(t, ts, ps))
+
+
+@dataclasses.dataclass(frozen=True)
 class Overdamped:
     """Overdamped (Stokes-limit) implicit integrator.
 
@@ -336,7 +396,7 @@ def _to_plain(obj) -> Any:
 
 _TYPES = {
     cls.__name__: cls
-    for cls in (Species, Wall, OscillatoryShear, SteadyShear, Overdamped, Inertial,
+    for cls in (Species, Wall, OscillatoryShear, SteadyShear, Overdamped, Inertial, NormalLoad,
                 LubricationModel, ContactModel)
 }  # fmt: skip
 
@@ -373,7 +433,12 @@ class ShearCellSpec:
         replica: replica index (only distinguishes state points).
         frames_per_cycle: GSD frames per cycle (steady shear: per unit strain).
         samples_per_cycle: logged stress samples per cycle (per unit strain).
+        normal_load: :class:`NormalLoad` to let the gap follow a normal load (confined,
+            overdamped); None (the default) keeps the gap fixed at ``gap``, which is
+            then the initial gap.
     """
+
+    _OMIT_AT_DEFAULT = ("normal_load",)
 
     gap: float | None = 4.0
     phi: float = 0.52
@@ -389,6 +454,7 @@ class ShearCellSpec:
     replica: int = 0
     frames_per_cycle: int = 10
     samples_per_cycle: int = 200
+    normal_load: NormalLoad | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "species", tuple(self.species))
@@ -408,6 +474,14 @@ class ShearCellSpec:
                 raise ValueError(
                     f"gap: H/2a = {self.gap} is smaller than one particle diameter; use gap >= 1"
                 )
+        if self.normal_load is not None:
+            if self.gap is None:
+                raise ValueError("normal_load: a bulk box has no walls to load; give a gap")
+            if not isinstance(self.integrator, Overdamped):
+                raise ValueError("normal_load: the load-controlled gap needs the overdamped "
+                                 "integrator")  # fmt: skip
+            if not isinstance(self.normal_load, NormalLoad):
+                raise ValueError("normal_load: expected a NormalLoad")
         if self.gap is None and float(getattr(self.protocol, "direction", 0.0)) != 0.0:
             raise ValueError(
                 "protocol.direction: a bulk Lees-Edwards box shears along x only (the bulk "

@@ -92,6 +92,8 @@ class Evaluation:
     overlap_sum: float
     overlap_max: float
     n_contacts: int
+    wall_contact_bottom_y: float = 0.0  # y contact force of the bottom wall on the suspension
+    wall_contact_top_y: float = 0.0
 
 
 class ShearCell:
@@ -105,13 +107,24 @@ class ShearCell:
     def __init__(self, spec: ShearCellSpec, cell: Cell | None = None):
         self.spec = spec
         self.cell = cell if cell is not None else build_cell(spec)
+        #: the normal load that sets the gap (None: a fixed gap)
+        self.load = spec.normal_load
+        #: the gap the wall displacement is prescribed from, u = gamma H_drive
+        self.H_drive = float(self.cell.H)
+        #: dH/dt of a load-controlled gap (the walls move at -+W/2)
+        self.gap_rate = 0.0
+        if self.load is not None:
+            # this run moves the walls: its own copy of the geometry
+            walls = [dataclasses.replace(w) for w in self.cell.walls]
+            self.cell = dataclasses.replace(self.cell, walls=walls)
         c = self.cell
         self.radii = c.radii
         self.n = len(c.radii)
         self.positions = c.positions.copy()
         self.velocities = np.zeros((self.n, 3))
         self.omegas = np.zeros((self.n, 3))
-        self.nonaffine = np.zeros(6 * self.n)  # warm start of the implicit solve
+        # warm start of the implicit solve (and the gap rate, last, under a load)
+        self.nonaffine = np.zeros(6 * self.n + (self.load is not None))
         self._factor = ReusedCholesky()  # an earlier step's factor, preconditions CG
         self.time = 0.0
         self.step = 0
@@ -152,13 +165,34 @@ class ShearCell:
 
     def wall_displacements(self, t: float) -> tuple[float, float]:
         """X displacement of the bottom and the top wall, u = gamma H between them."""
-        u = self.strain(t) * self.cell.H
+        u = self.strain(t) * self.H_drive
         return (-0.5 * u, 0.5 * u) if self.spec.protocol.moving == "both" else (0.0, u)
 
     def wall_velocities(self, t: float) -> tuple[float, float]:
         """Velocity of the bottom and the top wall along the shear direction."""
-        v = self.strain_rate(t) * self.cell.H
+        v = self.strain_rate(t) * self.H_drive
         return (-0.5 * v, 0.5 * v) if self.spec.protocol.moving == "both" else (0.0, v)
+
+    def set_gap(self, H: float) -> None:
+        """Move the walls symmetrically to the wall-to-wall distance H.
+
+        For a load-controlled gap: the wall planes, the wall lattices, the slab box and the
+        stress volume follow.
+        """
+        c = self.cell
+        H = float(H)
+        if not H > 2.0 * float(self.radii.max()) * 0.5:
+            raise FloatingPointError(f"the load closed the gap to H = {H:.4g}")
+        c.H = H
+        if c.walls:
+            r_w = c.walls[0].radius
+            for w in c.walls:
+                w.y = w.side * (H / 2 + r_w)
+            c.box = Box(c.box.Lx, H + 4 * r_w, c.box.Lz, "slab")
+            c.stress_volume = c.box.Lx * c.box.Lz * (H + 2 * r_w)
+        else:
+            c.box = Box(c.box.Lx, H, c.box.Lz, "slab")
+            c.stress_volume = c.box.Lx * c.box.Lz * H
 
     def wall_offsets(self, t: float) -> list[tuple[float, float]]:
         """In-plane displacement (dx, dz) of the bottom and the top wall."""
@@ -213,6 +247,7 @@ class ShearCell:
         if self._wall_pairs is not None:
             moved = np.max(np.linalg.norm(pos - self._wall_ref[0], axis=1))
             wall_moved = max(abs(d - d0) for d, d0 in zip(disp, self._wall_ref[1], strict=True))
+            wall_moved += 0.5 * abs(self.cell.H - self._wall_ref[2])
             if 2 * moved + wall_moved < self.skin:
                 return self._wall_pairs
         out = []
@@ -225,7 +260,7 @@ class ShearCell:
             cand = wall.candidates(pos[near], reach, offsets[side])
             out.append(np.column_stack([near[cand[:, 0]], cand[:, 1]]) if len(cand) else cand)
         self._wall_pairs = out
-        self._wall_ref = (pos.copy(), disp)
+        self._wall_ref = (pos.copy(), disp, self.cell.H)
         # per wall: the wall particles in the list and the pairs indexing the suspension
         # then those particles (fixed until the next rebuild)
         self._wall_index = []
@@ -246,7 +281,7 @@ class ShearCell:
     #: O(a / R_WALL) (Jeffrey-Onishi at lambda -> infinity)
     SMOOTH_WALL_RADIUS = 1.0e6
 
-    def _wall_partners(self, t: float):
+    def _wall_partners(self, t: float, gap_rate: float = 0.0):
         """Per wall: the suspension spheres near it and their partners on the wall.
 
         Rough walls: the wall particles within reach. Smooth walls: for each sphere near
@@ -264,6 +299,9 @@ class ShearCell:
         offsets = self.wall_offsets(t)
         wv = self.wall_velocities(t)
         d = self.direction
+        # per side: the wall's velocity, along the shear and (load) apart at -+W/2
+        wvel = [wv[side] * d + np.array([0.0, (side - 0.5) * gap_rate, 0.0])
+                for side in (0, 1)]  # fmt: skip
         if self.cell.walls:
             lists = self._wall_candidates(t)
             for side, (wall, pairs, (uniq, cp)) in enumerate(
@@ -274,7 +312,7 @@ class ShearCell:
                     continue
                 m = len(uniq)
                 out.append((cp, wall.positions(offsets[side], uniq), np.full(m, wall.radius),
-                            np.tile(wv[side] * d, (m, 1)), np.zeros(3)))  # fmt: skip
+                            np.tile(wvel[side], (m, 1)), np.zeros(3)))  # fmt: skip
             return out
         big = self.SMOOTH_WALL_RADIUS * float(self.radii.max())
         reach = self.lub.h_max * float(self.radii.max()) + self.skin
@@ -290,11 +328,15 @@ class ShearCell:
             m = len(near)
             cp = (near.astype(np.int32), (self.n + np.arange(m)).astype(np.int32))
             lever = np.array([0.0, sign * big, 0.0])
-            out.append((cp, ppos, np.full(m, big), np.tile(wv[side] * d, (m, 1)), lever))
+            out.append((cp, ppos, np.full(m, big), np.tile(wvel[side], (m, 1)), lever))
         return out
 
-    def evaluate(self, vel: np.ndarray, omg: np.ndarray, t: float) -> Evaluation:
-        """All forces on the suspension for velocities (vel, omg) at time t."""
+    def evaluate(self, vel: np.ndarray, omg: np.ndarray, t: float,
+                 gap_rate: float = 0.0) -> Evaluation:  # fmt: skip
+        """All forces on the suspension for velocities (vel, omg) at time t.
+
+        ``gap_rate``: the walls moving apart at dH/dt (a load-controlled gap).
+        """
         pos, rad = self.positions, self.radii
         box = self.box_at(t)
         V = self.cell.stress_volume
@@ -304,7 +346,8 @@ class ShearCell:
         w_h, w_c = ss.virial_hydro.copy(), ss.virial_contact.copy()
         ov_sum, ov_max, n_c = ss.overlap_mean * ss.n_contacts, ss.overlap_max, ss.n_contacts
         walls_force = [np.zeros(3), np.zeros(3)]
-        for side, partners in enumerate(self._wall_partners(t)):
+        walls_contact_y = [0.0, 0.0]
+        for side, partners in enumerate(self._wall_partners(t, gap_rate)):
             if partners is None:
                 continue
             pairs, ppos, prad, pvel, lever = partners
@@ -322,6 +365,7 @@ class ShearCell:
             w_h += sw.virial_hydro - np.outer(lever, sw.force_hydro[: self.n].sum(axis=0))
             w_c += sw.virial_contact - np.outer(lever, sw.force_contact[: self.n].sum(axis=0))
             walls_force[side] = -sw.force[self.n :].sum(axis=0)
+            walls_contact_y[side] = -float(sw.force_contact[self.n :, 1].sum())
             ov_sum += sw.overlap_mean * sw.n_contacts
             ov_max = max(ov_max, sw.overlap_max)
             n_c += sw.n_contacts
@@ -329,7 +373,7 @@ class ShearCell:
         f_d = -self.drag_t[:, None] * (vel - u_inf)
         t_d = -self.drag_r[:, None] * (omg - w_inf)
         return Evaluation(f_h, f_c, torque, f_d, t_d, w_h, w_c, walls_force[0], walls_force[1],
-                          ov_sum, ov_max, n_c)  # fmt: skip
+                          ov_sum, ov_max, n_c, *walls_contact_y)  # fmt: skip
 
     # -- integrators -------------------------------------------------------------------
     def _stable_time_step(self) -> float:
@@ -358,13 +402,51 @@ class ShearCell:
         factor stops at its tolerance.
         """
         A, ev, u_inf, w_inf = self._system(t)
-        rhs = np.column_stack([ev.force_hydro + ev.force_contact, ev.torque]).ravel()
+        rhs = self._rhs(ev, t)
         # without a factor to reuse, solve_spd factorises afresh (or runs its CG path)
-        x = solve_spd(A, rhs, self.spec.integrator, x0=self.nonaffine, n=self.n,
+        x = solve_spd(A, rhs, self._integrator, x0=self.nonaffine, n=self.n,
                       factor=None if exact else self._factor)  # fmt: skip
         self.nonaffine = x
-        U = x.reshape(self.n, 6)
+        U = x[: 6 * self.n].reshape(self.n, 6)
+        if self.load is not None:
+            self.gap_rate = float(x[6 * self.n])
         return u_inf + U[:, :3], w_inf + U[:, 3:]
+
+    @property
+    def _integrator(self):
+        # the block-Jacobi CG path knows 6 unknowns per sphere only: a load-controlled gap
+        # (one more unknown) solves with the reused Cholesky factor
+        integ = self.spec.integrator
+        if self.load is not None and integ.solver in ("auto", "cg"):
+            return dataclasses.replace(integ, solver="reused_cholesky")
+        return integ
+
+    def _rhs(self, ev: Evaluation, t: float, contact_only: bool = False) -> np.ndarray:
+        """Right-hand side of the solve.
+
+        The forces and torques on the spheres at the imposed motion, and under a load the
+        generalised force on the gap, Q - P_N A (``contact_only``: their contact parts).
+        """
+        if contact_only:
+            rhs = np.column_stack([ev.force_contact, np.zeros((self.n, 3))]).ravel()
+        else:
+            rhs = np.column_stack([ev.force_hydro + ev.force_contact, ev.torque]).ravel()
+        if self.load is None:
+            return rhs
+        q = self._gap_force(ev, contact_only)
+        if not contact_only:
+            q -= self.load.at(t) * self.spec.Lx * self.spec.Lz
+        return np.append(rhs, q)
+
+    @staticmethod
+    def _gap_force(ev: Evaluation, contact_only: bool = False) -> float:
+        """Q = (F_top - F_bottom)_y / 2: the suspension's push on the walls (or contacts').
+
+        The evaluation holds the walls' forces on the suspension, -F.
+        """
+        if contact_only:
+            return 0.5 * float(ev.wall_contact_bottom_y - ev.wall_contact_top_y)
+        return 0.5 * float(ev.wall_force_bottom[1] - ev.wall_force_top[1])
 
     def _system(self, t: float):
         """The overdamped problem at time t: A U' = F with U' the non-affine velocities.
@@ -380,11 +462,48 @@ class ShearCell:
         u_inf, w_inf = self.imposed_flow(pos, t)
         ev = self.evaluate(u_inf, w_inf, t)  # hydrodynamic forces of the affine motion
         R = resistance_matrix(pos, rad, box, self.lub, self._suspension_pairs(box))
-        if self.wall_lub.enabled and not self.spec.bulk:
-            R = R + self._wall_resistance(t)
         drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
                                 np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
+        if self.load is not None:
+            return self._loaded_system(t, R, drag), ev, u_inf, w_inf
+        if self.wall_lub.enabled and not self.spec.bulk:
+            R = R + self._wall_resistance(t)
         return (R + scipy.sparse.diags(drag)).tocsr(), ev, u_inf, w_inf
+
+    def _loaded_system(self, t: float, R, drag) -> scipy.sparse.csr_matrix:
+        """The (6N + 1) system of a load-controlled gap.
+
+        The unknowns are the spheres' velocities and the gap rate W = dH/dt, the walls
+        moving rigidly at -+W/2 along y. With the walls' particles (or a smooth wall's
+        virtual spheres) in the resistance matrix and E the rigid motion that W gives
+        them (+-1/2 on their y velocities), the spheres feel R_sw E W and the gap the
+        generalised force E^T F_w, so
+
+            [[R_ss + Z, R_sw E], [E^T R_ws, E^T R_ww E + zeta_w]] (U', W)
+                = (F_s, Q - P_N A),
+
+        symmetric positive definite.
+        """
+        n6 = 6 * self.n
+        coupling = np.zeros(n6)
+        gap_resistance = self.load.drag_per_area * self.spec.Lx * self.spec.Lz
+        if self.wall_lub.enabled:
+            for side, partners in enumerate(self._wall_partners(t)):
+                if partners is None:
+                    continue
+                pairs, ppos, prad, _, _ = partners
+                m = len(prad)
+                full = resistance_matrix(np.vstack([self.positions, ppos]),
+                                         np.concatenate([self.radii, prad]), self.box_at(t),
+                                         self.wall_lub, pairs).tocsr()  # fmt: skip
+                R = R + full[:n6, :n6]
+                rigid = np.zeros(6 * m)
+                rigid[1::6] = side - 0.5  # the bottom wall moves at -W/2, the top at +W/2
+                coupling += full[:n6, n6:] @ rigid
+                gap_resistance += float(rigid @ (full[n6:, n6:] @ rigid))
+        A = scipy.sparse.bmat([[R + scipy.sparse.diags(drag), coupling[:, None]],
+                               [coupling[None, :], np.array([[gap_resistance]])]])  # fmt: skip
+        return A.tocsr()
 
     def _sample_velocities(self, t: float):
         """Velocities at t and the lubrication virial of the part the contacts drive.
@@ -399,12 +518,15 @@ class ShearCell:
             contact-driven velocities.
         """
         A, ev, u_inf, w_inf = self._system(t)
-        rhs = np.column_stack([ev.force_hydro + ev.force_contact, ev.torque]).ravel()
-        rhs_contact = np.column_stack([ev.force_contact, np.zeros((self.n, 3))]).ravel()
-        x, x_contact = solve_spd_many(A, (rhs, rhs_contact), self.spec.integrator, n=self.n)
+        rhs, rhs_contact = self._rhs(ev, t), self._rhs(ev, t, contact_only=True)
+        x, x_contact = solve_spd_many(A, (rhs, rhs_contact), self._integrator, n=self.n)
         self.nonaffine = x
-        U, Uc = x.reshape(self.n, 6), x_contact.reshape(self.n, 6)
-        driven = self.evaluate(u_inf + Uc[:, :3], w_inf + Uc[:, 3:], t)
+        n6 = 6 * self.n
+        U, Uc = x[:n6].reshape(self.n, 6), x_contact[:n6].reshape(self.n, 6)
+        w_contact = 0.0
+        if self.load is not None:
+            self.gap_rate, w_contact = float(x[n6]), float(x_contact[n6])
+        driven = self.evaluate(u_inf + Uc[:, :3], w_inf + Uc[:, 3:], t, gap_rate=w_contact)
         return u_inf + U[:, :3], w_inf + U[:, 3:], driven.virial_hydro - ev.virial_hydro
 
     def _wall_resistance(self, t: float):
@@ -455,7 +577,12 @@ class ShearCell:
                 gd = abs(self.strain_rate(self.time))
                 if gd > 0:
                     dt = min(dt, integ.max_strain_step / gd)
+                if self.load is not None and self.gap_rate != 0.0:
+                    # each wall moves at most max_displacement per step too
+                    dt = min(dt, 2.0 * integ.max_displacement / abs(self.gap_rate))
                 self.positions = self.positions + vel * dt
+                if self.load is not None:
+                    self.set_gap(self.cell.H + self.gap_rate * dt)
                 self.time += dt
                 self._wrap()
             self.step += 1
@@ -570,7 +697,7 @@ class ShearCell:
         if overdamped:
             # velocities of the current configuration (the last solve was a step ago)
             self.velocities, self.omegas, w_driven = self._sample_velocities(t)
-        ev = self.evaluate(self.velocities, self.omegas, t)
+        ev = self.evaluate(self.velocities, self.omegas, t, gap_rate=self.gap_rate)
         V = self.cell.stress_volume
         area = self.spec.Lx * self.spec.Lz
         y_mid = None if self.spec.bulk else 0.5 * sum(self.cell.y_surfaces)
@@ -620,6 +747,15 @@ class ShearCell:
                 out[f"stress_{c}y_hydro_flow_driven"] = out[f"stress_{c}y_hydro"] - driven
         out["stress_xy_wall"] = 0.5 * (out["wall_force_top_x"] - out["wall_force_bottom_x"])
         out["stress_zy"] = out["stress_zy_hydro"] + out["stress_zy_contact"]
+        if not self.spec.bulk:
+            # the mean outward push of the suspension on the walls per area, Q / A (the
+            # normal stress a load must balance), and the gap
+            out["normal_stress_walls"] = 0.5 * (out["wall_force_bottom_y"]
+                                                - out["wall_force_top_y"])  # fmt: skip
+            out["gap_H"] = float(self.cell.H)
+        if self.load is not None:
+            out["normal_load"] = self.load.at(t)
+            out["gap_rate"] = self.gap_rate
         out["stress_zy_wall"] = 0.5 * (out["wall_force_top_z"] - out["wall_force_bottom_z"])
         return out
 
@@ -641,7 +777,9 @@ class ShearCell:
             pos.append(wall.positions(offsets[side]))
             typeid.append(np.full(wall.n, c.types.index(wall.type_name), dtype=np.int32))
             diam.append(np.full(wall.n, 2 * wall.radius))
-            vel.append(np.tile(wv[side] * self.direction, (wall.n, 1)))
+            vel.append(np.tile(wv[side] * self.direction
+                               + np.array([0.0, (side - 0.5) * self.gap_rate, 0.0]),
+                               (wall.n, 1)))  # fmt: skip
             angmom.append(np.zeros((wall.n, 4)))
             moment.append(np.zeros((wall.n, 3)))
         pos = np.vstack(pos)
@@ -689,6 +827,7 @@ class ShearCell:
             "time": np.array(self.time), "step": np.array(self.step),
             "positions": self.positions, "velocities": self.velocities,
             "omegas": self.omegas, "nonaffine": self.nonaffine,
+            "gap_H": np.array(self.cell.H), "gap_rate": np.array(self.gap_rate),
         }  # fmt: skip
 
     def restore(self, st) -> None:
@@ -706,10 +845,50 @@ class ShearCell:
                                  f"{getattr(self, name).shape}; the run folder belongs to "
                                  "another state point")  # fmt: skip
             setattr(self, name, arr)
+        if self.load is not None:
+            if "gap_H" not in st:
+                raise ValueError("checkpoint: no gap_H for a load-controlled gap")
+            self.set_gap(float(st["gap_H"]))
+            self.gap_rate = float(st["gap_rate"])
         self.refresh_neighbors()
         self._factor.reset()
         if hasattr(self, "_force"):
             del self._force
+
+
+def bulk_normal_stress(run_dir) -> float:
+    """The normal stress -sigma_yy a bulk reference run's particles carry (the reservoir).
+
+    The mean of ``-(normal_stress_yy_hydro + normal_stress_yy_contact)`` over the run's
+    analysed cycles (or strain): the load per area that holds a confined gap at the
+    reservoir's normal stress (``NormalLoad(pressure=bulk_normal_stress(...))``).
+
+    Args:
+        run_dir: folder of a finished bulk run (``spec.json`` and ``log.gsd``).
+
+    Raises:
+        ValueError: if the folder holds no finished bulk run.
+    """
+    run_dir = pathlib.Path(run_dir)
+    try:
+        spec = ShearCellSpec.from_dict(json.loads((run_dir / "spec.json").read_text()))
+    except (OSError, ValueError, TypeError, KeyError) as err:
+        raise ValueError(f"{run_dir}: no readable spec.json of a shear run ({err})") from None
+    if not spec.bulk:
+        raise ValueError(f"{run_dir}: holds a confined run; the reference is a bulk run")
+    log = _read_log(run_dir / "log.gsd")
+    if "normal_stress_yy_contact" not in log or len(log.get("time", [])) == 0:
+        raise ValueError(f"{run_dir}: no stress log (log.gsd); run it first")
+    p = spec.protocol
+    if isinstance(p, OscillatoryShear):
+        start = p.duration - p.analysed_cycles * p.period
+    else:
+        start = p.duration - p.analysed_strain
+    m = log["time"] >= start - 1e-9
+    if not np.any(m) or log["time"][-1] < p.duration - 1e-6:
+        raise ValueError(f"{run_dir}: the run has not finished its analysed part")
+    s_yy = log["normal_stress_yy_hydro"][m] + log["normal_stress_yy_contact"][m]
+    return float(-np.mean(s_yy))
 
 
 def drag_stress_xy(y, drag_x, volume: float, y_mid: float | None, Ly: float) -> float:

@@ -549,3 +549,87 @@ def test_bulk_refuses_another_shear_direction():
     assert "direction" not in ShearCellSpec().to_dict()["protocol"]
     assert ShearCellSpec(protocol=OscillatoryShear(direction=90.0)).to_dict()["protocol"][
         "direction"] == 90.0  # fmt: skip
+
+
+def _loaded_single_sphere(half_gap_h, pressure=2.0, drag_per_area=0.5):
+    """One sphere midway between smooth lubricating walls, the gap under a normal load."""
+    from hoomd_confsusp.models import NormalLoad
+
+    H = 2.0 + 2.0 * half_gap_h
+    spec = ShearCellSpec(gap=H / 2, phi=0.01, Lx=8.0, Lz=8.0,
+                         wall=Wall(kind="smooth", lubrication=True),
+                         protocol=OscillatoryShear(cycles=0.05),
+                         integrator=Overdamped(self_drag=0.01),
+                         normal_load=NormalLoad(pressure=pressure,
+                                                drag_per_area=drag_per_area))  # fmt: skip
+    box = Box(8.0, H, 8.0, "slab")
+    cell = Cell(spec, np.array([[0.3, 0.0, -0.2]]), np.ones(1), np.zeros(1, np.int32), ["A"],
+                box, H, [], 0.0, 64.0 * H)  # fmt: skip
+    return ShearCell(spec, cell)
+
+
+def test_loaded_walls_without_partners_close_at_the_drag_rate():
+    # the sphere is beyond the lubrication range of both walls: Q = 0, so W = -P_N A / zeta_w
+    sim = _loaded_single_sphere(0.5)
+    sim._solve(0.0, exact=True)
+    assert sim.gap_rate == pytest.approx(-2.0 * 64.0 / (0.5 * 64.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("h", [0.01, 0.05])
+def test_loaded_walls_squeeze_a_centred_sphere(h):
+    # each wall squeezes its film at W/2: Q = -R_w W / 2 with R_w the sphere-plane squeeze
+    # resistance, so W = -P_N A / (zeta_w + R_w / 2); the sphere stays centred
+    sim = _loaded_single_sphere(h)
+    vel, _ = sim._solve(0.0, exact=True)
+    R_w = pair_resistance(1.0, ShearCell.SMOOTH_WALL_RADIUS, h).squeeze
+    A = 64.0
+    assert sim.gap_rate == pytest.approx(-2.0 * A / (0.5 * A + R_w / 2), rel=1e-6)
+    assert abs(vel[0, 1]) < 1e-9 * abs(sim.gap_rate)
+    # the logged push of the suspension balances the load and the walls' drag
+    log = sim.sample()
+    assert log["normal_stress_walls"] == pytest.approx(2.0 + 0.5 * log["gap_rate"], rel=1e-6)
+    assert log["gap_H"] == pytest.approx(2.0 + 2 * h)
+
+
+def test_loaded_gap_moves_and_resumes(tmp_path):
+    from hoomd_confsusp.models import NormalLoad
+
+    spec = small_spec(protocol=OscillatoryShear(cycles=0.5),
+                      normal_load=NormalLoad(pressure=0.5, drag_per_area=2.0))  # fmt: skip
+    straight = run_shear(spec, tmp_path / "a", progress=False)
+    log = _read_log(tmp_path / "a" / "log.gsd")
+    assert np.ptp(log["gap_H"]) > 0  # the gap follows the load
+    # force balance of the walls at every sample
+    np.testing.assert_allclose(log["normal_stress_walls"],
+                               log["normal_load"] + 2.0 * log["gap_rate"], rtol=1e-6,
+                               atol=1e-9)  # fmt: skip
+    first = run_shear(spec, tmp_path / "b", progress=False, max_wall_time=0.0)
+    assert not first["completed"]
+    resumed = run_shear(spec, tmp_path / "b", progress=False)
+    lb = _read_log(tmp_path / "b" / "log.gsd")
+    np.testing.assert_allclose(lb["gap_H"], log["gap_H"], rtol=1e-9)
+    assert resumed["H"] == pytest.approx(straight["H"], rel=1e-9)
+    with gsd.hoomd.open(str(tmp_path / "a" / "trajectory.gsd")) as f:
+        # the frames' wall particles sit on the moved walls
+        fr = f[-1]
+        top = fr.particles.typeid == fr.particles.types.index("wall_top")
+        r_w = 0.5 * float(fr.particles.diameter[top][0])
+        assert float(fr.particles.position[top][0, 1]) == pytest.approx(
+            straight["H"] / 2 + r_w, abs=1e-5)  # fmt: skip
+
+
+def test_normal_load_bad_input():
+    from hoomd_confsusp.models import NormalLoad
+
+    with pytest.raises(ValueError, match="bulk"):
+        ShearCellSpec(gap=None, normal_load=NormalLoad())
+    with pytest.raises(ValueError, match="overdamped"):
+        ShearCellSpec(integrator=Inertial(), normal_load=NormalLoad())
+    with pytest.raises(ValueError, match="pressure"):
+        NormalLoad(pressure=float("nan"))
+    with pytest.raises(ValueError, match="increasing"):
+        NormalLoad(pressure=((1.0, 2.0), (0.5, 3.0)))
+    with pytest.raises(ValueError, match="drag_per_area"):
+        NormalLoad(drag_per_area=0.0)
+    assert NormalLoad(pressure=((0.0, 1.0), (2.0, 3.0))).at(1.0) == pytest.approx(2.0)
+    assert "normal_load" not in ShearCellSpec().to_dict()
