@@ -1352,7 +1352,25 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
                 f"({pair:.4g}): the one-body drag carries the rest (eta_star_drag); walls "
                 "that do not lubricate pass little shear in this model"
             )
+        if not spec.bulk:
+            summary["effective_strain"] = _effective_strain_record(traj, summary)
+            summary["eta_star_effective"] = summary["effective_strain"].get(
+                "eta_star_effective")  # fmt: skip
     elif completed:
         summary["rheology"] = "skipped: the run is shorter than the analysed window"
     atomic_write_json(out / "summary.json", summary)
     return summary
+
+
+def _effective_strain_record(traj, summary: dict) -> dict:
+    """The strain the suspension feels over the analysed cycles, and |eta*| with it.
+
+    The walls slip, so the suspension feels less than the imposed strain
+    (:func:`hoomd_confsusp.analysis.strain.run_record`); never raises.
+    """
+    from hoomd_confsusp.analysis.strain import run_record
+
+    try:
+        return run_record(traj, summary)
+    except Exception as err:  # noqa: BLE001 (a diagnostic must not fail a finished run)
+        return {"available": False, "reason": f"{type(err).__name__}: {err}"}

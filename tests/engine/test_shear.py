@@ -633,3 +633,13 @@ def test_normal_load_bad_input():
         NormalLoad(drag_per_area=0.0)
     assert NormalLoad(pressure=((0.0, 1.0), (2.0, 3.0))).at(1.0) == pytest.approx(2.0)
     assert "normal_load" not in ShearCellSpec().to_dict()
+
+
+def test_summary_carries_the_effective_strain(tmp_path):
+    summary = run_shear(small_spec(protocol=OscillatoryShear(cycles=1.0)), tmp_path,
+                        progress=False)  # fmt: skip
+    rec = summary["effective_strain"]
+    assert rec["available"], rec
+    # |eta*| normalised with the strain the suspension feels instead of the imposed one
+    assert summary["eta_star_effective"] == pytest.approx(
+        summary["eta_star"] * 1.0 / abs(rec["gamma_eff"]), rel=1e-9)  # fmt: skip
