@@ -219,8 +219,14 @@ def summarize(records: list[dict]) -> list[dict]:
         row["gamma_eff"], row["gamma_eff_err"] = _mean_err(
             [x.get("gamma_eff") for x in recs], [x.get("gamma_eff_err") for x in recs]
         )
-        for k in ("slip_bottom_fraction", "slip_top_fraction", "eta_star_effective"):
+        for k in ("slip_bottom_fraction", "slip_top_fraction"):
             row[k], _ = _mean_err([x.get(k) for x in recs])
+        # the effective-strain viscosity's error: the replica standard error, else the
+        # total's spread scaled by the ratio (its own strain error adds to it)
+        eff = [x.get("eta_star_effective") for x in recs]
+        eff_sp = [(s * e / x["eta_star"]) if s is not None and e and x.get("eta_star")
+                  else None for s, e, x in zip(spreads, eff, recs, strict=True)]  # fmt: skip
+        row["eta_star_effective"], row["eta_star_effective_err"] = _mean_err(eff, eff_sp)
         for k in ("xi", "n_bridges"):
             row[k], row[k + "_err"] = _mean_err(
                 [x.get(k) for x in recs], [x.get(k + "_std") for x in recs]
@@ -256,6 +262,13 @@ def summarize(records: list[dict]) -> list[dict]:
                 row[out], row[out + "_err"] = _ratio(
                     row[k], row[k + "_err"], ref["eta_star"], ref["eta_star_err"]
                 )
+        # |eta*| with the strain the suspension feels (the bulk box feels the imposed one)
+        if ref is None or row.get("eta_star_effective") is None:
+            row["eta_eff_rel"], row["eta_eff_rel_err"] = None, None
+        else:
+            row["eta_eff_rel"], row["eta_eff_rel_err"] = _ratio(
+                row["eta_star_effective"], row.get("eta_star_effective_err"),
+                ref["eta_star"], ref["eta_star_err"])  # fmt: skip
     rows.sort(key=lambda r: (r["phi"], r["r"], r["series"], -1 if r["gap"] is None
                              else r["gap"]))  # fmt: skip
     return rows
@@ -282,7 +295,8 @@ TABLE_COLUMNS = ("phi", "r", "gap", "n_replicas", "eta_star", "eta_star_err", "e
                  "sd_eta_wall_err", "sd_eta_lr_frozen", "sd_eta_lr_frozen_err", "sd_n",
                  "sd_frames", "synthetic", "series", "gamma_eff", "gamma_eff_err",
                  "slip_bottom_fraction", "slip_top_fraction",
-                 "eta_star_effective")  # fmt: skip
+                 "eta_star_effective", "eta_star_effective_err", "eta_eff_rel",
+                 "eta_eff_rel_err")  # fmt: skip
 
 
 def write_table(rows: list[dict], path: str) -> str:

@@ -25,7 +25,8 @@ from hoomd_confsusp.workflow import aggregate as A
 
 FIGURES = ("viscosity_vs_gap", "xi_vs_gap", "viscosity_vs_xi", "hydro_contact_vs_gap",
            "bridges_vs_gap", "y_histograms", "phi_comparison", "bidisperse",
-           "hydrodynamic_viscosity_vs_gap", "cross_sections")  # fmt: skip
+           "hydrodynamic_viscosity_vs_gap", "cross_sections",
+           "effective_strain_vs_gap")  # fmt: skip
 
 
 def _plt():
@@ -120,6 +121,42 @@ def fig_viscosity_vs_gap(rows, out_dir):
     ax.set_title(A.label_of(r0["phi"], r0["r"]))
     ax.legend(frameon=False, fontsize=7)
     return _save(fig, out_dir, "viscosity_vs_gap", any(r["synthetic"] for r in rows))
+
+
+def fig_effective_strain_vs_gap(rows, out_dir):
+    """The walls slip: |eta*| with the imposed and the effective strain, and the slip.
+
+    Left: |eta*|/eta_bulk normalised with the imposed and with the effective strain;
+    right: the effective strain and the slip at each wall; the main series.
+    """
+    s = main_series(rows)
+    conf = _series(rows, s)
+    g, y, e = _xy(conf, "eta_eff_rel")
+    if g.size == 0:
+        return None
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6))
+    _gap_axis(ax, rows)
+    gi, yi, ei = _xy(conf, "eta_rel")
+    _errorbar(ax, gi, yi, ei, fmt="s-", color="tab:red", label="imposed strain")
+    _errorbar(ax, g, y, e, fmt="o-", color="tab:purple", label="effective strain")
+    ax.axhline(1.0, ls="--", color="gray", label="bulk")
+    ax.set_xlabel("H / 2a")
+    ax.set_ylabel(r"$|\eta^*| / \eta_{bulk}$")
+    ax.set_title(A.label_of(conf[0]["phi"], conf[0]["r"]))
+    ax.legend(frameon=False, fontsize=7)
+    _gap_axis(bx, rows)
+    gg, yg, eg = _xy(conf, "gamma_eff")
+    _errorbar(bx, gg, yg, eg, fmt="o-", color="k", label=r"$\gamma_{eff} / \gamma_0$")
+    for key, color, label in (("slip_bottom_fraction", "tab:blue", "slip, bottom wall"),
+                              ("slip_top_fraction", "tab:green", "slip, top wall")):  # fmt: skip
+        gs, ys, _ = _xy(conf, key)
+        bx.plot(gs, ys, "v--", color=color, label=label)
+    bx.set_ylim(0, 1)
+    bx.set_xlabel("H / 2a")
+    bx.set_ylabel("fraction of the wall displacement")
+    bx.legend(frameon=False, fontsize=7)
+    return _save(fig, out_dir, "effective_strain_vs_gap", any(r["synthetic"] for r in rows))
 
 
 def fig_xi_vs_gap(rows, out_dir):

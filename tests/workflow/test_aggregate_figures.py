@@ -87,6 +87,8 @@ def test_make_figures_writes_png_and_pdf_for_every_figure(tmp_path):
     recs = [rec("m", None, 10.0)]
     for g, eta, xi in ((2.0, 14.0, 0.9), (3.0, 7.0, 0.7), (4.0, 8.0, 0.5), (8.0, 9.0, 0.2)):
         recs.append(rec("m", g, eta, xi=xi, bridges=3.0 / g))
+        recs[-1].update(eta_star_effective=5 * eta, gamma_eff=0.2, slip_bottom_fraction=0.4,
+                        slip_top_fraction=0.4)  # fmt: skip
     recs += [
         rec("low", None, 5.0, phi=0.38),
         rec("low", 2.0, 5.5, phi=0.38),
@@ -207,3 +209,20 @@ def test_hydrodynamic_viscosity_y_range_fits_the_data(tmp_path, drawn):
     span = max(values) - min(low)
     assert max(values) < y1 <= max(values) + 0.15 * span
     assert min(low) - 0.15 * span <= y0 < min(low)
+
+
+def test_effective_strain_viscosity_over_the_bulk(tmp_path):
+    bulk = rec("s", None, 10.0, spread=0.5)
+    conf = [dict(rec("s", 3.0, 2.0, rep=k, spread=0.2), eta_star_effective=e, gamma_eff=g,
+                 gamma_eff_err=0.01, slip_bottom_fraction=0.4, slip_top_fraction=0.45)
+            for k, (e, g) in enumerate([(16.0, 0.125), (20.0, 0.1)])]  # fmt: skip
+    rows = A.summarize([bulk, *conf])
+    row = next(r for r in rows if not r["bulk"])
+    # replica means, then the ratio to the bulk's |eta*| (imposed = felt strain there)
+    assert row["eta_star_effective"] == pytest.approx(18.0)
+    assert row["eta_eff_rel"] == pytest.approx(1.8)
+    assert row["eta_eff_rel_err"] == pytest.approx(
+        1.8 * math.hypot(2.0 / 18.0, 0.5 / 10.0))  # fmt: skip
+    assert row["gamma_eff"] == pytest.approx(0.1125)
+    png = F.fig_effective_strain_vs_gap(rows, str(tmp_path))
+    assert png and os.path.getsize(png) > 0
