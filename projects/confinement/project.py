@@ -37,10 +37,12 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 #: Wall time (hours) of a shear job per 1000 spheres and cycle; scale for your machine.
 #: Measured on this project's 2-core development machine with the embedded engine's
 #: overdamped integrator at self_drag 0.01 (the medium preset, 16a walls, 10 cycles;
-#: `results-medium/costs.csv`): 0.054-0.07 CPU hours per 1000 spheres and cycle at
-#: H/2a = 2-2.5 (127-159 spheres, 12800 wall particles), and 0.17-0.24 wall hours on a
-#: core shared by two runs (16a and 24a walls, H/2a = 3-3.5); peak memory 170-520 MB.
-#: The default of 0.5 leaves a factor 2 or more of margin.
+#: `results-medium/costs.csv`): with the reused-Cholesky solver, 444 and 464 CPU s for
+#: H/2a = 4.25 and 4.5 (270 and 286 spheres, 12800 wall particles: 0.046 CPU hours per
+#: 1000 spheres and cycle); before it 0.054-0.07 at H/2a = 2-2.5 (127-159 spheres) and
+#: about 5 times more per job at H/2a = 3-4; peak memory 170-520 MB. The cost is set as
+#: much by the wall particles as by the spheres; the default of 0.5 leaves a factor 5
+#: or more of margin.
 SHEAR_HOURS_PER_KSPHERE_CYCLE = float(os.environ.get("CONFSUSP_HOURS_PER_KSPHERE_CYCLE", 0.5))
 
 
