@@ -39,7 +39,8 @@ def test_the_table_documents_every_model_parameter():
     from hoomd_confsusp import models
 
     classes = [models.Species, models.Wall, models.OscillatoryShear, models.SteadyShear,
-               models.Overdamped, models.Inertial, LubricationModel, ContactModel]  # fmt: skip
+               models.Overdamped, models.Inertial, models.NormalLoad, LubricationModel,
+               ContactModel]  # fmt: skip
     dimensionless = {"name", "number_fraction", "polydispersity", "kind", "lattice",
                      "lubrication", "gap_scale", "enabled", "law", "cycles", "analysed_cycles",
                      "moving", "analysed_strain", "tolerance", "solver", "safety", "form",

@@ -110,7 +110,12 @@ def test_strain_cli_updates_the_run_summary(job, capsys):
     before = json.loads(open(J.fn(job, J.SUMMARY_FILE)).read())
     assert main(["strain", path, "--update-summary"]) == 0
     after = json.loads(open(J.fn(job, J.SUMMARY_FILE)).read())
-    assert {k: v for k, v in after.items() if k != "effective_strain"} == before
+    keys = ("effective_strain", "eta_star_effective")
+    assert {k: v for k, v in after.items() if k not in keys} == {
+        k: v for k, v in before.items() if k not in keys}  # fmt: skip
+    # the engine's own record (summary.json since the shear run) is the CLI's
+    assert after["effective_strain"]["gamma_eff"] == pytest.approx(
+        before["effective_strain"]["gamma_eff"])  # fmt: skip
     rheo = json.loads(open(J.fn(job, J.RHEOLOGY_FILE)).read())
     assert after["effective_strain"]["gamma_eff"] == pytest.approx(
         rheo["effective_strain"]["gamma_eff"]
@@ -161,5 +166,6 @@ def test_jobs_without_dynamics_record_why_and_aggregate(tmp_path):
     assert all(r["gamma_eff"] is None for r in rows)
     A.write_table(rows, str(tmp_path / "results.csv"))
     header = (tmp_path / "results.csv").read_text().splitlines()[0].split(",")
-    assert header[-5:] == ["gamma_eff", "gamma_eff_err", "slip_bottom_fraction",
-                           "slip_top_fraction", "eta_star_effective"]  # fmt: skip
+    assert header[-8:] == ["gamma_eff", "gamma_eff_err", "slip_bottom_fraction",
+                           "slip_top_fraction", "eta_star_effective", "eta_star_effective_err",
+                           "eta_eff_rel", "eta_eff_rel_err"]  # fmt: skip
