@@ -31,6 +31,12 @@ Optional forms, for comparison with other codes (the default is the seed's model
   length; with ``gap_scale="mean_radius"`` delta is the number ``h_min``), ``g1 = 2
   lambda^2 / (1 + lambda)^3`` and ``y2 = 4 lambda (2 + lambda + 2 lambda^2) / (15 (1 +
   lambda)^3)``;
+* ``form="leading_singular"``: the leading singular term of each of X^A, Y^A, Y^B and
+  Y^C at the same shifted gap: the squeeze and shear above plus the coupling and pump of
+  the default model with ``L = ln(1/(xi + delta))``, ``R_c = (6 y2 - 4 b2) pi a_i^2 L``
+  and ``R_pu = (8 c2 + 6 y2 - 8 b2) pi a_i^3 L``; this is LF_DEM's
+  ``lubrication_model = tangential`` (its XA, YA, YB, YC with ``1/(xi + delta)`` and
+  ``log(1/(xi + delta))``), see docs/validation.md, "Bulk rheology against LF_DEM";
 * ``overlapping="off"``: no lubrication between overlapping spheres (h < 0), which then
   interact by contact only.
 """
@@ -46,7 +52,7 @@ from hoomd_confsusp import _core, _validate
 
 GAP_SCALES = {"reduced_radius": 0, "mean_radius": 1}
 #: Resistance forms (core: LubricationForm).
-FORMS = {"jeffrey_onishi": 0, "leading_order": 1}
+FORMS = {"jeffrey_onishi": 0, "leading_order": 1, "leading_singular": 2}
 #: What overlapping pairs feel: the lubrication at the regularised gap, or none.
 OVERLAPPING = ("regularised", "off")
 
@@ -69,9 +75,12 @@ class LubricationModel:
         form: ``"jeffrey_onishi"`` (the seed's model: the singular parts of X^A, Y^A,
             Y^B, Y^C at ``h_eff = max(h, h_min)``) or ``"leading_order"`` (squeeze
             ``g1/(xi + delta)`` and shear ``y2 ln(1/(xi + delta))`` only, delta the
-            h_min in units of (a_i + a_j)/2; see the module docstring).
+            h_min in units of (a_i + a_j)/2; see the module docstring) or
+            ``"leading_singular"`` (the leading singular term of each of X^A, Y^A, Y^B,
+            Y^C at that shifted gap: LF_DEM's ``tangential`` lubrication).
         overlapping: ``"regularised"`` (overlapping pairs lubricate at the regularised
-            gap, the seed's) or ``"off"`` (no lubrication while h < 0, as in LF_DEM).
+            gap, the seed's; with a shifted-gap form this is LF_DEM's contact dashpot at
+            ``contact_relaxation_time < 0``) or ``"off"`` (no lubrication while h < 0).
     """
 
     viscosity: float = 1.0

@@ -39,6 +39,12 @@
 //         R_c = R_pu = 0,  xi = 2 max(h, 0)/(a_i + a_j),  delta = 2 h_min/(a_i + a_j)
 //       (h_min in length units; with the mean-radius gap scale delta is h_min itself),
 //       i.e. the same expressions at h_eff = max(h, 0) + h_min.
+//   LeadingSingular: the leading singular term of each of X^A, Y^A, Y^B and Y^C at the
+//       same shifted gap: the LeadingOrder squeeze and shear plus the coupling and pump
+//       of the default form with L = ln(1/(xi + delta)),
+//         R_c = (6 y2 - 4 b2) pi a_i^2 L,  R_pu = (8 c2 + 6 y2 - 8 b2) pi a_i^3 L,
+//       which is the lubrication of LF_DEM's lubrication_model = "tangential" (its
+//       XA, YA, YB, YC with 1/(xi + delta) and log(1/(xi + delta))).
 //   overlaps = false: no lubrication for overlapping pairs (h < 0).
 #pragma once
 
@@ -62,7 +68,11 @@ enum class GapScale : int {
 enum class LubricationForm : int {
     JeffreyOnishi = 0, // the singular parts of X^A, Y^A, Y^B, Y^C at max(h, h_min) (seed)
     LeadingOrder = 1,  // g1/(xi + delta) squeeze and y2 ln(1/(xi + delta)) shear only
+    LeadingSingular = 2, // LeadingOrder plus the leading (log) coupling and pump terms
 };
+
+// Whether the form regularises by shifting the gap, h_eff = max(h, 0) + h_min.
+inline bool shifts_gap(LubricationForm form) { return form != LubricationForm::JeffreyOnishi; }
 
 struct LubricationParams {
     double viscosity = 1.0; // eta_f
@@ -137,18 +147,32 @@ inline PairResistance pair_resistance(double a_i, double a_j, double h_eff) {
 
 // The LeadingOrder form at h_eff = max(h, 0) + h_min (so xi_eff = xi + delta): the
 // leading squeeze and shear terms only; a plane partner: 1/xi and (8/15) ln(1/xi), xi = h/a.
+// with_rotation (the LeadingSingular form) adds the leading coupling and pump terms.
 inline PairResistance leading_order_resistance(const two_sphere::Coefficients& c, double a_i,
-                                               double a_j, double h_eff) {
+                                               double a_j, double h_eff,
+                                               bool with_rotation = false) {
     PairResistance r;
     if (a_j > kPlaneRatio * a_i) {
         const double xi = h_eff / a_i;
+        const double L = two_sphere::log_inverse_gap(xi);
+        const double y2 = 8.0 / 15.0, b2 = 0.2, c2 = 0.4;
         r.squeeze = 6.0 * kPi * a_i / xi;
-        r.shear = 6.0 * kPi * a_i * (8.0 / 15.0) * two_sphere::log_inverse_gap(xi);
+        r.shear = 6.0 * kPi * a_i * y2 * L;
+        if (with_rotation) {
+            r.coupling = (6.0 * y2 - 4.0 * b2) * kPi * a_i * a_i * L;
+            r.pump = (8.0 * c2 + 6.0 * y2 - 8.0 * b2) * kPi * a_i * a_i * a_i * L;
+        }
         return r;
     }
     const double xi = 2.0 * h_eff / (a_i + a_j);
+    const double L = two_sphere::log_inverse_gap(xi);
     r.squeeze = 6.0 * kPi * a_i * c.xa_g1 / xi;
-    r.shear = 6.0 * kPi * a_i * c.ya_g2 * two_sphere::log_inverse_gap(xi);
+    r.shear = 6.0 * kPi * a_i * c.ya_g2 * L;
+    if (with_rotation) {
+        const double y2 = c.ya_g2, b2 = -c.yb_g2, c2 = c.yc_g2;
+        r.coupling = (6.0 * y2 - 4.0 * b2) * kPi * a_i * a_i * L;
+        r.pump = (8.0 * c2 + 6.0 * y2 - 8.0 * b2) * kPi * a_i * a_i * a_i * L;
+    }
     return r;
 }
 
@@ -158,6 +182,8 @@ inline PairResistance pair_resistance(const LubricationParams& p,
                                       double h_eff) {
     if (p.form == LubricationForm::LeadingOrder)
         return leading_order_resistance(c, a_i, a_j, h_eff);
+    if (p.form == LubricationForm::LeadingSingular)
+        return leading_order_resistance(c, a_i, a_j, h_eff, true);
     return pair_resistance(c, a_i, a_j, h_eff);
 }
 inline PairResistance pair_resistance(const LubricationParams& p, double a_i, double a_j,
@@ -219,8 +245,7 @@ inline PairGeometry lubrication_geometry_scaled(const Vec3& r_ij, double r, doub
         return g;
     g.active = true;
     g.n = (1.0 / g.r) * r_ij;
-    g.h_eff = form == LubricationForm::LeadingOrder ? std::max(g.h, 0.0) + h_min_s
-                                                    : std::max(g.h, h_min_s);
+    g.h_eff = shifts_gap(form) ? std::max(g.h, 0.0) + h_min_s : std::max(g.h, h_min_s);
     g.lever_i = a_i * g.r * inv_sum;
     g.lever_j = a_j * g.r * inv_sum;
     return g;

@@ -59,7 +59,7 @@ void register_dynamics(nb::module_& m) {
             check_pairs(ss_i, ss_j, n, n, "pairs");
             check_pairs(sp_i, sp_k, n, np_, "wall pairs");
             if (!(dt > 0.0) || n_steps < 0 || !(skin > 0.0) || (gap_scale != 0 && gap_scale != 1) ||
-                (form != 0 && form != 1) ||
+                (form < 0 || form > 2) ||
                 (law != 0 && law != 1))
                 throw std::invalid_argument("verlet_run: invalid dt, steps, skin or model code");
             VerletSystem s;

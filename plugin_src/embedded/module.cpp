@@ -48,9 +48,9 @@ LubricationParams make_lub(double viscosity, double h_min, double h_max, int gap
                            bool overlaps) {
     if (gap_scale != 0 && gap_scale != 1)
         throw std::invalid_argument("lubrication: gap_scale must be 0 (reduced) or 1 (mean)");
-    if (form != 0 && form != 1)
-        throw std::invalid_argument(
-            "lubrication: form must be 0 (jeffrey_onishi) or 1 (leading_order)");
+    if (form < 0 || form > 2)
+        throw std::invalid_argument("lubrication: form must be 0 (jeffrey_onishi), 1 "
+                                    "(leading_order) or 2 (leading_singular)");
     return {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale),
             static_cast<LubricationForm>(form), overlaps};
 }

@@ -1,4 +1,4 @@
-"""The optional lubrication forms against their formulas (issue 21, item 6).
+"""The optional lubrication forms against their formulas (issue 21, item 6; issue 19).
 
 ``form="leading_order"``: R_sq = 6 pi a_i g1 / (xi + delta), R_sh = 6 pi a_i y2
 ln(1/(xi + delta)), no coupling or pump, xi = 2 max(h, 0)/(a_i + a_j), delta = 2 h_min
@@ -6,6 +6,7 @@ ln(1/(xi + delta)), no coupling or pump, xi = 2 max(h, 0)/(a_i + a_j), delta = 2
 written out here from Jeffrey & Onishi (1984) rather than taken from the code.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -155,3 +156,87 @@ def test_force_loop_and_resistance_matrix_use_the_form(model, n_species):
     ft = -(R @ np.column_stack([vel, omg]).ravel()).reshape(n, 6)
     np.testing.assert_allclose(ft[:, :3], force, atol=1e-9 * np.abs(force).max())
     np.testing.assert_allclose(ft[:, 3:], torque, atol=1e-9 * np.abs(torque).max())
+
+
+# -- form="leading_singular" (LF_DEM's "tangential" lubrication) ----------------------------
+
+
+def singular_scalars(model, lam, xi):
+    """XA, YA, YB, YC (11 and 12) of the model's pair matrix at xi, in the table's scaling."""
+    a1, a2 = 1.0, lam
+    h = 0.5 * xi * (a1 + a2)
+    r_ij = np.array([a1 + a2 + h, 0.0, 0.0])  # n = +x, from 2 to 1 (as test_pair_model_vs_table)
+    zero = np.zeros(3)
+    ii, ij = pair_lubrication(r_ij, a1, a2, zero, zero, zero, zero, model).blocks[:2]
+    a6, b4, c8 = 6 * np.pi * a1, 4 * np.pi * a1**2, 8 * np.pi * a1**3
+    return {"XA": (ii[0, 0] / a6, ij[0, 0] / a6), "YA": (ii[1, 1] / a6, ij[1, 1] / a6),
+            "YB": (ii[5, 1] / b4, ij[5, 1] / b4), "YC": (ii[4, 4] / c8, ij[4, 4] / c8)}  # fmt: skip
+
+
+@pytest.mark.parametrize("lam", [0.1, 1.0, 10.0])
+@pytest.mark.parametrize("gamma", [0, 1])
+def test_leading_singular_has_the_log_terms_of_the_exact_tables_and_only_1_over_xi(lam, gamma):
+    # no shift (delta -> 0): the Y scalars must differ from the exact ones (Jeffrey-Onishi,
+    # the reference table) by a constant plus O(xi ln 1/xi); X^A keeps only g1/xi, so it
+    # differs by g2 ln(1/xi) + O(1) (the log term this form drops, as LF_DEM does)
+    from reference import load_table, rows
+
+    model = LubricationModel(h_min=1e-12, h_max=10.0, gap_scale="mean_radius",
+                             form="leading_singular")  # fmt: skip
+    r = rows(load_table(), lam, gamma=gamma, xi_max=0.02)
+    xi, L = r["xi"], np.log(1 / r["xi"])
+    got = {k: np.array([singular_scalars(model, lam, x)[k][gamma] for x in xi])
+           for k in ("XA", "YA", "YB", "YC")}  # fmt: skip
+    for name in ("YA", "YB", "YC"):
+        resid = r[name] - got[name]
+        slope = abs((r[name][1] - r[name][3]) / (L[1] - L[3]))
+        ratio = np.abs(resid[1:] - resid[0]) / (xi[1:] * L[1:])
+        assert np.all(ratio < 10.0 * max(slope, 0.01)), name
+    # X^A: exactly +-g1/xi (11 and 12 differ in sign), and the exact table exceeds it by a
+    # log term whose slope is the next coefficient of the exact expansion
+    sign = 1.0 if gamma == 0 else -1.0
+    np.testing.assert_allclose(got["XA"] * xi, sign * g1(lam), rtol=1e-6)  # h_min = 1e-12
+    log_part = (r["XA"] - got["XA"])[1:] - (r["XA"] - got["XA"])[0]
+    assert np.all(np.abs(log_part) <= 2.0 * abs(r["XA"][0]) * xi[0] * L[1:] + 1.0)
+
+
+@pytest.mark.parametrize("a_j", [1.0, 1.4, 1e6])
+@pytest.mark.parametrize("h", [-0.02, 0.0, 0.004, 0.3])
+def test_leading_singular_is_the_unshifted_form_at_the_shifted_gap(a_j, h):
+    # the regularisation shifts every resistance alike: R(h; delta) = R(max(h, 0) + h_min s; 0)
+    # (the lever arms follow the true distance, so compare what they do not enter: the
+    # force of a translation, and the pump torque of counter-rotating equal spheres)
+    a_i = 1.0
+    shifted = LubricationModel(h_min=1e-3, h_max=0.5, gap_scale="mean_radius",
+                               form="leading_singular")  # fmt: skip
+    bare = dataclasses.replace(shifted, h_min=1e-14)
+    s = 0.5 * (a_i + a_j) if a_j < 1e4 else a_i
+    h_eff = max(h, 0.0) + shifted.h_min * s
+    v_i = np.random.default_rng(3).normal(size=3)
+    got = pair_force(shifted, a_i, a_j, h, v_i)
+    ref = pair_force(bare, a_i, a_j, h_eff, v_i)
+    assert got.active and ref.active
+    # (h = r - a - R loses about 1e-10 to round-off at R = 1e6)
+    np.testing.assert_allclose(got.force_i, ref.force_i, rtol=1e-9 if a_j < 1e4 else 1e-7)
+    if a_j == 1.0:
+        w = np.array([0.2, 0.5, -0.1])
+        got = pair_force(shifted, a_i, a_j, h, [0.0] * 3, w, -w)
+        ref = pair_force(bare, a_i, a_j, h_eff, [0.0] * 3, w, -w)
+        assert np.linalg.norm(got.torque_i) > 1e-2
+        np.testing.assert_allclose(got.torque_i, ref.torque_i, rtol=1e-9)
+
+
+def test_leading_singular_adds_the_pump_to_leading_order():
+    # the rolling that leading_order ignores (see above) is resisted; sliding and squeeze
+    # are those of leading_order
+    a_i, a_j = 1.0, 0.5
+    w_i = np.array([0.3, -0.2, 0.0])
+    w_j = -(a_i / a_j) * w_i
+    full = dataclasses.replace(LEADING, form="leading_singular")
+    res = pair_force(full, a_i, a_j, 0.02, [0.0] * 3, w_i, w_j)
+    assert np.linalg.norm(res.torque_i) > 1e-2
+    for v in ([0.0, 0.0, -1.0], [1.0, 0.0, 0.0]):
+        got = pair_force(full, a_i, a_j, 0.02, v)
+        ref = pair_force(LEADING, a_i, a_j, 0.02, v)
+        # the coupling R_c of unequal spheres adds a force from sliding-rolling only
+        np.testing.assert_allclose(got.force_i, ref.force_i, rtol=1e-12, atol=1e-14)
