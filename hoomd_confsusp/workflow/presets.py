@@ -224,6 +224,42 @@ def medium_study(
     return specs
 
 
+#: Gaps H/2a of the smooth-wall control series: the range where the medium study
+#: oscillates, in quarter diameters.
+MEDIUM_SMOOTH_GAPS = tuple(2.0 + 0.25 * k for k in range(13))
+#: Smooth walls that lubricate: a sphere near the wall feels the sphere-plane squeeze and
+#: shear resistances, which carry the wall's motion into the suspension (no slip layer).
+SMOOTH_LUBRICATING_WALL = Wall("smooth", lubrication=True)
+
+
+def medium_smooth_walls(replicas: int = 1, **medium_kwargs) -> list[ShearCellSpec]:
+    """The medium study's phi = 0.52 series between smooth lubricating walls.
+
+    A control series for the medium study: the seed's walls of fixed 0.1-diameter
+    particles pass little tangential stress, so the suspension slips at them and feels
+    0.08-0.16 of the imposed strain (``results-medium/``). Smooth walls that lubricate
+    impose nearly the whole strain (about 0.9 of it), so comparing the two series
+    separates what confinement does to the suspension from what the slip does to the
+    measured stress. Everything but the wall is the medium preset's (16a walls, 10
+    cycles, self_drag 0.01, the bulk reference).
+
+    Args:
+        replicas: replicas per gap (and of the bulk job).
+        **medium_kwargs: passed to :func:`medium_study` (``L``, ``bulk_L``, ``cycles``,
+            ``self_drag``, ``max_step``).
+
+    Returns:
+        The state points: :data:`MEDIUM_SMOOTH_GAPS` per replica and the medium study's
+        phi = 0.52 bulk jobs.
+    """
+    medium = medium_study(replicas=replicas, **medium_kwargs)
+    smooth = dataclasses.replace(medium[0], wall=SMOOTH_LUBRICATING_WALL)
+    # the bulk jobs are the medium study's own (same state point, so a finished one can
+    # be copied over): a bulk box has no walls, and the series ignores the wall model
+    bulk = [s for s in medium if s.bulk and s.phi == smooth.phi and s.species == smooth.species]
+    return _sweep(smooth, MEDIUM_SMOOTH_GAPS, replicas, None) + bulk
+
+
 # ----------------------------------------------------------------------------------------
 # Stokesian dynamics on Brownian-dynamics frames (seed, Methods "Stokesian Dynamics")
 
@@ -351,6 +387,7 @@ def stokesian_settings(preset: str = "reduced", **overrides) -> StokesianSetting
 PRESETS: dict[str, Callable[..., list[ShearCellSpec]]] = {
     "seed": seed_study,
     "medium": medium_study,
+    "medium_smooth_walls": medium_smooth_walls,
     "reduced": reduced_study,
 }
 

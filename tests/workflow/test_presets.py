@@ -1,3 +1,6 @@
+import dataclasses
+import json
+
 import pytest
 
 from hoomd_confsusp.models import ShearCellSpec
@@ -73,3 +76,22 @@ def test_medium_preset_follows_the_issue_design():
     sd = presets.stokesian_settings("medium")
     assert sd.method == "matrix_free" and sd.frames == 10
     assert sd.brownian["n_particles"] >= 500
+
+
+def _key(spec) -> str:
+    return json.dumps(spec.to_dict(), sort_keys=True)
+
+
+def test_smooth_wall_control_series_differs_from_medium_only_in_the_wall():
+    smooth = presets.get_preset("medium_smooth_walls")
+    medium = {_key(s) for s in presets.get_preset("medium")}
+    confined = [s for s in smooth if not s.bulk]
+    assert sorted(s.gap for s in confined) == [2.0 + 0.25 * k for k in range(13)]
+    assert all(s.wall.kind == "smooth" and s.wall.lubrication for s in confined)
+    # with the seed's wall back, every confined job is a medium-study job
+    for s in confined:
+        assert _key(dataclasses.replace(s, wall=presets.SEED_WALL)) in medium
+    # its bulk reference is the medium study's own phi = 0.52 bulk job (same state point)
+    (bulk,) = [s for s in smooth if s.bulk]
+    assert _key(bulk) in medium
+    assert bulk.phi == 0.52 and len(bulk.species) == 1
