@@ -42,12 +42,13 @@ import numpy as np
 INSTALL = (
     "HOOMD-blue with the hoomd.confsusp component is needed for this example.\n"
     "HOOMD-blue is not on PyPI; install it from conda-forge and build the component:\n"
-    '  conda create -n confsusp -c conda-forge python=3.11 "hoomd=4.8" cmake ninja '
+    '  conda create -n confsusp -c conda-forge python=3.11 "hoomd=4.8" cmake '
     '"pybind11<3" eigen gsd\n'
     "  conda activate confsusp && pip install .\n"
-    "  cmake -S plugin_src/hoomd -B build-hoomd -GNinja -DCMAKE_PREFIX_PATH=$CONDA_PREFIX\n"
-    "  cmake --build build-hoomd && cmake --install build-hoomd\n"
-    "(see the README, section 'Running inside HOOMD-blue')."
+    "  cmake -S plugin_src/hoomd -B build/hoomd -DCMAKE_PREFIX_PATH=$CONDA_PREFIX\n"
+    "  cmake --build build/hoomd && cmake --install build/hoomd\n"
+    "(see docs/installation.md, section 'HOOMD-blue (optional)', also for a HOOMD-blue "
+    "built from source)."
 )
 
 

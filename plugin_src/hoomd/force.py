@@ -18,7 +18,12 @@ gradient along y is :math:`\sigma_{yx}` (element ``[1][0]``, index 3 of the row-
 sequences). HOOMD-blue's per-particle virial (6 components) holds half of each pair's
 *symmetrised* :math:`\mathrm{sym}(\vec r_{ij} \otimes \vec F_{ij})` on each particle of the
 pair, so ``hoomd.md.compute.ThermodynamicQuantities.pressure_tensor`` sees the symmetric
-part.
+part. That quantity is only computed on a step where HOOMD-blue's ``pressure_tensor``
+flag is set, which happens when something requests it (a logger or writer that records
+``pressure_tensor``, or a method that needs the pressure); on other steps it is not
+updated. The component fills its per-particle virials at every evaluation regardless,
+and its own loggables ``virial_tensor`` and ``stress`` (the full, non-symmetric
+:math:`W`) are computed from the pair loop whenever they are read, without any flag.
 
 Units: lengths in the reference radius :math:`a`, viscosity in :math:`\eta_f`, velocities
 in :math:`a/\tau`; lubrication forces are then in :math:`\eta_f a^2/\tau`, stresses in
