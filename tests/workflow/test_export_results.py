@@ -56,3 +56,38 @@ def test_convergence_runs_and_locks(tmp_path, monkeypatch):
     assert conv._lock("a") and not conv._lock("a")  # a live runner holds it
     (tmp_path / "a" / conv.LOCK).write_text("999999999")  # a runner that is gone
     assert conv._lock("a")
+
+
+def _write_results(folder: pathlib.Path, rows: list[dict]) -> None:
+    folder.mkdir()
+    cols = ["phi", "r", "gap", "eta_rel", "eta_rel_err", "eta_eff_rel", "gamma_eff",
+            "hydro_rel", "contact_rel", "xi", "n_bridges"]  # fmt: skip
+    with open(folder / "results.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, cols)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: row.get(k, "") for k in cols})
+
+
+def test_compare_walls_pairs_the_gaps_and_draws(tmp_path, capsys):
+    bulk = {"phi": 0.52, "r": 0, "gap": "", "eta_rel": 1}
+    rough = [bulk, {"phi": 0.52, "r": 0, "gap": 2.5, "eta_rel": 0.3, "eta_rel_err": 0.02,
+                    "eta_eff_rel": 2.2, "gamma_eff": 0.14, "hydro_rel": 0.24,
+                    "contact_rel": 0.06, "xi": 0.99},
+             {"phi": 0.38, "r": 0, "gap": 2.5, "eta_rel": 9.0}]  # fmt: skip
+    smooth = [bulk, {"phi": 0.52, "r": 0, "gap": 2.5, "eta_rel": 1.5, "eta_eff_rel": 1.7,
+                     "gamma_eff": 0.9, "hydro_rel": 1.0, "contact_rel": 0.5, "xi": 1.0},
+              {"phi": 0.52, "r": 0, "gap": 3.0, "eta_rel": 1.1}]  # fmt: skip
+    _write_results(tmp_path / "rough", rough)
+    _write_results(tmp_path / "smooth", smooth)
+    fig = tmp_path / "walls.png"
+    mod = _load("compare_walls")
+    assert mod.main(["--rough", str(tmp_path / "rough"), "--smooth", str(tmp_path / "smooth"),
+                     "--out", str(fig)]) == 0  # fmt: skip
+    assert fig.stat().st_size > 1000
+    table = capsys.readouterr().out
+    # one column, the gap both series have; the phi = 0.38 row is left out
+    assert table.splitlines()[0] == "| H/2a | 2.5 |"
+    assert "| 0.3 +- 0.02 |" in table and "| 1.5 |" in table
+    assert "| 0.2 |" in table and "| 0.333 |" in table  # contact shares
+    assert "9" not in table.split("\n")[2]
