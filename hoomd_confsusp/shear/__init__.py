@@ -43,7 +43,6 @@ import dataclasses
 import io
 import json
 import math
-import os
 import pathlib
 import sys
 import time
@@ -52,7 +51,6 @@ import zipfile
 import gsd.hoomd
 import numpy as np
 import scipy.sparse
-import scipy.sparse.linalg
 
 from hoomd_confsusp import __version__, _core
 from hoomd_confsusp.box import Box
@@ -71,9 +69,15 @@ from hoomd_confsusp.models import (
 from hoomd_confsusp.neighbors import neighbor_pairs
 from hoomd_confsusp.resistance import pair_resistance
 from hoomd_confsusp.rheology import complex_viscosity
-
-# Frame.log keys; GSD stores them as "log/confsusp/<name>".
-LOG_PREFIX = "confsusp/"
+from hoomd_confsusp.shear.sampling import (
+    LOG_PREFIX,
+    _gsd_length,
+    _log_frame,
+    _read_log,
+    _truncate_gsd,
+    drag_stress_xy,
+)
+from hoomd_confsusp.shear.solve import ReusedCholesky, solve_spd, solve_spd_many
 
 
 @dataclasses.dataclass
@@ -891,214 +895,6 @@ def bulk_normal_stress(run_dir) -> float:
     return float(-np.mean(s_yy))
 
 
-def drag_stress_xy(y, drag_x, volume: float, y_mid: float | None, Ly: float) -> float:
-    r"""Shear stress of the one-body drags D (the virial of the mean-field solvent's forces).
-
-    Confined cell (walls normal to y), with y measured from the mid-plane between the
-    planes the wall virial refers to:
-
-    .. math::
-
-        \sigma^{drag}_{xy} = -\frac{1}{V} \sum_i (y_i - y_{mid})\, D_{i,x}
-
-    so that force balance of every sphere gives ``stress_xy_wall = stress_xy +
-    stress_xy_drag`` exactly (the walls then carry ``sum_i D_i``, which makes the origin
-    matter: it must be the mid-plane). Bulk Lees-Edwards box: the virial about the
-    boundary plane ``Y0``, ``-(1/V) sum_i ((y_i - Y0) mod Ly) D_i,x``, depends on where
-    that plane lies, because a sphere that crosses it changes the sum by ``Ly D_i,x``; a
-    rigid translation only moves the plane. Averaged over ``Y0`` in ``[0, Ly)`` (each
-    ``(y_i - Y0) mod Ly`` averages to ``Ly/2``) it is translation invariant:
-
-    .. math::
-
-        \sigma^{drag}_{xy} = -\frac{L_y}{2V} \sum_i D_{i,x}
-                            = -\frac{1}{2 L_x L_z} \sum_i D_{i,x},
-
-    which vanishes where the drags balance (overdamped: ``sum_i D_i = -sum`` of the pair
-    forces ``= 0``): in a periodic box the pair virial already carries the work the drags
-    dissipate.
-
-    Args:
-        y: (N,) y of the sphere centres [a].
-        drag_x: (N,) x components of the one-body drags D_i [eta_f a^2 gammadot_0].
-        volume: the stress volume V [a^3].
-        y_mid: y of the mid-plane between the walls [a]; ``None`` for a Lees-Edwards box.
-        Ly: the box length along y [a] (used for the Lees-Edwards box).
-
-    Returns:
-        sigma_xy of the drags [eta_f gammadot_0].
-    """
-    drag_x = np.asarray(drag_x, float)
-    if y_mid is None:
-        return float(-Ly * np.sum(drag_x) / (2.0 * volume))
-    return float(-np.sum((np.asarray(y, float) - y_mid) * drag_x) / volume)
-
-
-def _cholesky(A: scipy.sparse.csr_matrix):
-    """CHOLMOD factor of the SPD matrix A (cholespy), as an object with ``solve(b, x)``."""
-    import cholespy
-
-    A = A.tocsr()
-    A.sort_indices()
-    return cholespy.CholeskySolverD(A.shape[0], A.indptr.astype(np.int32),
-                                    A.indices.astype(np.int32), A.data,
-                                    cholespy.MatrixType.CSR)  # fmt: skip
-
-
-def _direct_solve(factor, b: np.ndarray) -> np.ndarray:
-    x = np.zeros_like(b)
-    factor.solve(np.ascontiguousarray(b), x)
-    if not np.all(np.isfinite(x)):
-        raise FloatingPointError("the resistance matrix is not positive definite")
-    return x
-
-
-class ReusedCholesky:
-    """The Cholesky factor of an earlier step's matrix, reused to precondition CG.
-
-    The overdamped resistance matrix changes little from one step to the next (the
-    spheres move by at most ``max_displacement``), so the exact factor of an earlier
-    matrix is an almost perfect preconditioner: conjugate gradients converge in a few
-    iterations, each costing a triangular solve instead of a factorisation. When they
-    do not converge within ``max_iterations`` the matrix is factorised afresh.
-
-    Attributes:
-        max_iterations: CG iterations allowed before refactorising.
-        factorizations: factorisations so far (for benchmarks).
-        iterations: CG iterations so far.
-    """
-
-    def __init__(self, max_iterations: int = 20):
-        self.max_iterations = int(max_iterations)
-        self.factor = None
-        self.factorizations = 0
-        self.iterations = 0
-
-    def reset(self) -> None:
-        """Forget the factor (the next solve factorises)."""
-        self.factor = None
-
-    def solve(self, A: scipy.sparse.csr_matrix, b: np.ndarray, x0, rtol: float) -> np.ndarray:
-        """Solve A x = b to relative residual ``rtol`` (exactly after a refactorisation)."""
-        if self.factor is not None and x0 is not None:
-            factor = self.factor
-
-            def precondition(r):
-                return _direct_solve(factor, r)
-
-            M = scipy.sparse.linalg.LinearOperator(A.shape, matvec=precondition, dtype=float)
-            count = [0]
-
-            def counted(_):
-                count[0] += 1
-
-            x, info = scipy.sparse.linalg.cg(A, b, x0=x0, rtol=rtol, maxiter=self.max_iterations,
-                                             M=M, callback=counted)  # fmt: skip
-            self.iterations += count[0]
-            if info == 0 and np.all(np.isfinite(x)):
-                return x
-        self.factor = _cholesky(A)
-        self.factorizations += 1
-        return _direct_solve(self.factor, b)
-
-
-def _uses_cg(A, integrator) -> bool:
-    """Whether the integrator's solver takes the block-Jacobi CG path for A."""
-    # CG converges fast when the one-body drag bounds the spectrum from below; for small
-    # systems a direct factorisation is cheaper than the iterations' Python overhead
-    auto_cg = integrator.self_drag >= 0.1 and A.shape[0] > 1500
-    return integrator.solver == "cg" or (integrator.solver == "auto" and auto_cg)
-
-
-def solve_spd_many(A: scipy.sparse.csr_matrix, rhs, integrator, n=None) -> list[np.ndarray]:
-    """Solve A x = b exactly for several right-hand sides.
-
-    One factorisation serves them all (or the CG path of :func:`solve_spd`, each from
-    zero).
-    """
-    if _uses_cg(A, integrator):
-        return [solve_spd(A, b, integrator, n=n) for b in rhs]
-    factor = _cholesky(A)
-    return [_direct_solve(factor, b) for b in rhs]
-
-
-def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=None,
-              factor: ReusedCholesky | None = None):  # fmt: skip
-    """Solve the SPD system A x = b with the integrator's solver.
-
-    ``"cholesky"``: CHOLMOD through cholespy (direct, a new factorisation per call);
-    ``"reused_cholesky"``: conjugate gradients preconditioned by the factor of an
-    earlier call's matrix (``factor``, a :class:`ReusedCholesky`; refactorised when CG
-    needs more than its ``max_iterations``), to relative residual ``integrator.tolerance``;
-    ``"cg"``: conjugate gradients with a 6x6 block-Jacobi preconditioner, warm-started
-    from ``x0``. A failed iterative solve falls back to the direct one. ``"auto"``: CG
-    above 1500 unknowns when the one-body drag is at least 0.1 (it bounds the spectrum
-    from below), else the reused factor (direct when no ``factor`` is given).
-    """
-    if _uses_cg(A, integrator):
-        M = _block_jacobi(A, n)
-        x, info = scipy.sparse.linalg.cg(A, b, x0=x0, rtol=integrator.tolerance,
-                                         maxiter=5000, M=M)  # fmt: skip
-        if info == 0:
-            return x
-    elif integrator.solver in ("auto", "reused_cholesky") and factor is not None:
-        return factor.solve(A, b, x0, integrator.tolerance)
-    return _direct_solve(_cholesky(A), b)
-
-
-def _block_jacobi(A: scipy.sparse.csr_matrix, n: int) -> scipy.sparse.linalg.LinearOperator:
-    """Inverse of the 6x6 diagonal blocks of A as a preconditioner."""
-    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-    keep = (rows // 6) == (A.indices // 6)
-    blocks = np.zeros((n, 6, 6))
-    blocks[rows[keep] // 6, rows[keep] % 6, A.indices[keep] % 6] = A.data[keep]
-    inv = np.linalg.inv(blocks)
-
-    def apply(x):
-        return np.einsum("kij,kj->ki", inv, x.reshape(n, 6)).ravel()
-
-    return scipy.sparse.linalg.LinearOperator(A.shape, matvec=apply, dtype=float)
-
-
-# ---------------------------------------------------------------------------------------
-def _read_log(path: pathlib.Path, count: int | None = None) -> dict[str, np.ndarray]:
-    if not path.exists():
-        return {}
-    data = gsd.hoomd.read_log(str(path))
-    prefix = "log/" + LOG_PREFIX
-    out = {k[len(prefix) :]: np.asarray(v).ravel() for k, v in data.items()
-           if k.startswith(prefix)}  # fmt: skip
-    if count is not None:
-        out = {k: v[:count] for k, v in out.items()}
-    return out
-
-
-def _gsd_length(path: pathlib.Path) -> int:
-    """Number of frames in a GSD file (0 if it does not exist)."""
-    if not path.exists():
-        return 0
-    try:
-        with gsd.hoomd.open(str(path), "r") as f:
-            return len(f)
-    except Exception as err:  # gsd raises several types for a damaged file
-        raise ValueError(f"{path}: unreadable GSD file ({err}); move the folder aside") from None
-
-
-def _truncate_gsd(path: pathlib.Path, count: int) -> None:
-    """Keep the first ``count`` frames of a GSD file (atomically)."""
-    if not path.exists():
-        return
-    with gsd.hoomd.open(str(path), "r") as f:
-        if len(f) <= count:
-            return
-        frames = [f[k] for k in range(count)]
-    tmp = path.with_name(f".{path.name}.truncate")
-    with gsd.hoomd.open(str(tmp), "w") as out:
-        for fr in frames:
-            out.append(fr)
-    os.replace(tmp, path)
-
-
 def _peak_rss_mb() -> float | None:
     """Peak resident memory of this process [MB] (None where the OS does not say)."""
     try:
@@ -1106,13 +902,6 @@ def _peak_rss_mb() -> float | None:
     except ImportError:  # not on Windows
         return None
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
-
-
-def _log_frame(step: int, log: dict[str, float]) -> gsd.hoomd.Frame:
-    f = gsd.hoomd.Frame()
-    f.configuration.step = step
-    f.log = {LOG_PREFIX + k: np.array([v], dtype=np.float64) for k, v in log.items()}
-    return f
 
 
 def rheology_summary(spec: ShearCellSpec, log: dict[str, np.ndarray]) -> dict:
