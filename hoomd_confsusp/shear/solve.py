@@ -1,5 +1,10 @@
 """The overdamped problem of a shear cell and the solvers of its SPD system A x = b.
 
+:class:`OverdampedSolve` assembles the problem at time t, A U' = F with U' the spheres'
+non-affine velocities (and, under a normal load, the gap rate), and solves it: for the
+integrator's step (``_solve``) and, exactly and split by cause, for a stress sample
+(``_sample_velocities``).
+
 Solvers: :func:`solve_spd` solves one right-hand side with the integrator's solver
 (CHOLMOD through cholespy; conjugate gradients preconditioned by the factor of an
 earlier step's matrix, :class:`ReusedCholesky`, or by the 6x6 diagonal blocks);
@@ -8,9 +13,172 @@ earlier step's matrix, :class:`ReusedCholesky`, or by the 6x6 diagonal blocks);
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
+
+from hoomd_confsusp.forces import resistance_matrix
+from hoomd_confsusp.shear.forces import Evaluation
+
+
+class OverdampedSolve:
+    """The overdamped problem of a shear cell.
+
+    Reads the cell's state and models, its drag coefficients, its normal ``load``, and
+    its forces (:class:`~hoomd_confsusp.shear.forces.Forces`); keeps the warm start
+    ``nonaffine``, the gap rate ``gap_rate`` and the reused factor ``_factor``.
+    """
+
+    def _solve(self, t: float, exact: bool = False):
+        """Velocities of the overdamped suspension at time t.
+
+        ``exact``: do not reuse an earlier factor (the logged samples, whose force balance
+        must hold to round-off); otherwise the integrator's solver, which with a reused
+        factor stops at its tolerance.
+        """
+        A, ev, u_inf, w_inf = self._system(t)
+        rhs = self._rhs(ev, t)
+        # without a factor to reuse, solve_spd factorises afresh (or runs its CG path)
+        x = solve_spd(A, rhs, self._integrator, x0=self.nonaffine, n=self.n,
+                      factor=None if exact else self._factor)  # fmt: skip
+        self.nonaffine = x
+        U = x[: 6 * self.n].reshape(self.n, 6)
+        if self.load is not None:
+            self.gap_rate = float(x[6 * self.n])
+        return u_inf + U[:, :3], w_inf + U[:, 3:]
+
+    @property
+    def _integrator(self):
+        # the block-Jacobi CG path knows 6 unknowns per sphere only: a load-controlled gap
+        # (one more unknown) solves with the reused Cholesky factor
+        integ = self.spec.integrator
+        if self.load is not None and integ.solver in ("auto", "cg"):
+            return dataclasses.replace(integ, solver="reused_cholesky")
+        return integ
+
+    def _rhs(self, ev: Evaluation, t: float, contact_only: bool = False) -> np.ndarray:
+        """Right-hand side of the solve.
+
+        The forces and torques on the spheres at the imposed motion, and under a load the
+        generalised force on the gap, Q - P_N A (``contact_only``: their contact parts).
+        """
+        if contact_only:
+            rhs = np.column_stack([ev.force_contact, np.zeros((self.n, 3))]).ravel()
+        else:
+            rhs = np.column_stack([ev.force_hydro + ev.force_contact, ev.torque]).ravel()
+        if self.load is None:
+            return rhs
+        q = self._gap_force(ev, contact_only)
+        if not contact_only:
+            q -= self.load.at(t) * self.spec.Lx * self.spec.Lz
+        return np.append(rhs, q)
+
+    @staticmethod
+    def _gap_force(ev: Evaluation, contact_only: bool = False) -> float:
+        """Q = (F_top - F_bottom)_y / 2: the suspension's push on the walls (or contacts').
+
+        The evaluation holds the walls' forces on the suspension, -F.
+        """
+        if contact_only:
+            return 0.5 * float(ev.wall_contact_bottom_y - ev.wall_contact_top_y)
+        return 0.5 * float(ev.wall_force_bottom[1] - ev.wall_force_top[1])
+
+    def _system(self, t: float):
+        """The overdamped problem at time t: A U' = F with U' the non-affine velocities.
+
+        Returns:
+            ``(A, ev, u_inf, w_inf)``: the resistance matrix plus the one-body drags (6N x
+            6N, rows (U, omega) per sphere), the evaluation at the imposed motion (whose
+            hydrodynamic and contact forces and torques make the right-hand side), and
+            that motion.
+        """
+        pos, rad = self.positions, self.radii
+        box = self.box_at(t)
+        u_inf, w_inf = self.imposed_flow(pos, t)
+        ev = self.evaluate(u_inf, w_inf, t)  # hydrodynamic forces of the affine motion
+        R = resistance_matrix(pos, rad, box, self.lub, self._suspension_pairs(box))
+        drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
+                                np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
+        if self.load is not None:
+            return self._loaded_system(t, R, drag), ev, u_inf, w_inf
+        if self.wall_lub.enabled and not self.spec.bulk:
+            R = R + self._wall_resistance(t)
+        return (R + scipy.sparse.diags(drag)).tocsr(), ev, u_inf, w_inf
+
+    def _loaded_system(self, t: float, R, drag) -> scipy.sparse.csr_matrix:
+        """The (6N + 1) system of a load-controlled gap.
+
+        The unknowns are the spheres' velocities and the gap rate W = dH/dt, the walls
+        moving rigidly at -+W/2 along y. With the walls' particles (or a smooth wall's
+        virtual spheres) in the resistance matrix and E the rigid motion that W gives
+        them (+-1/2 on their y velocities), the spheres feel R_sw E W and the gap the
+        generalised force E^T F_w, so
+
+            [[R_ss + Z, R_sw E], [E^T R_ws, E^T R_ww E + zeta_w]] (U', W)
+                = (F_s, Q - P_N A),
+
+        symmetric positive definite.
+        """
+        n6 = 6 * self.n
+        coupling = np.zeros(n6)
+        gap_resistance = self.load.drag_per_area * self.spec.Lx * self.spec.Lz
+        if self.wall_lub.enabled:
+            for side, partners in enumerate(self._wall_partners(t)):
+                if partners is None:
+                    continue
+                pairs, ppos, prad, _, _ = partners
+                m = len(prad)
+                full = resistance_matrix(np.vstack([self.positions, ppos]),
+                                         np.concatenate([self.radii, prad]), self.box_at(t),
+                                         self.wall_lub, pairs).tocsr()  # fmt: skip
+                R = R + full[:n6, :n6]
+                rigid = np.zeros(6 * m)
+                rigid[1::6] = side - 0.5  # the bottom wall moves at -W/2, the top at +W/2
+                coupling += full[:n6, n6:] @ rigid
+                gap_resistance += float(rigid @ (full[n6:, n6:] @ rigid))
+        A = scipy.sparse.bmat([[R + scipy.sparse.diags(drag), coupling[:, None]],
+                               [coupling[None, :], np.array([[gap_resistance]])]])  # fmt: skip
+        return A.tocsr()
+
+    def _sample_velocities(self, t: float):
+        """Velocities at t and the lubrication virial of the part the contacts drive.
+
+        The non-affine velocities are linear in the forces: U' = A^-1 (F_flow + F_contact),
+        so the lubrication stress splits into the response to the imposed flow and the
+        response to the contact forces, R_SU A^-1 F_contact (the "GU" term that LF_DEM and
+        Mari et al. 2014 book with the contact stress). Both solves are exact.
+
+        Returns:
+            ``(vel, omg, virial)`` with ``virial`` the (3, 3) lubrication virial of the
+            contact-driven velocities.
+        """
+        A, ev, u_inf, w_inf = self._system(t)
+        rhs, rhs_contact = self._rhs(ev, t), self._rhs(ev, t, contact_only=True)
+        x, x_contact = solve_spd_many(A, (rhs, rhs_contact), self._integrator, n=self.n)
+        self.nonaffine = x
+        n6 = 6 * self.n
+        U, Uc = x[:n6].reshape(self.n, 6), x_contact[:n6].reshape(self.n, 6)
+        w_contact = 0.0
+        if self.load is not None:
+            self.gap_rate, w_contact = float(x[n6]), float(x_contact[n6])
+        driven = self.evaluate(u_inf + Uc[:, :3], w_inf + Uc[:, 3:], t, gap_rate=w_contact)
+        return u_inf + U[:, :3], w_inf + U[:, 3:], driven.virial_hydro - ev.virial_hydro
+
+    def _wall_resistance(self, t: float):
+        """Diagonal resistance blocks of the suspension from lubrication with the walls."""
+        total = scipy.sparse.csr_matrix((6 * self.n, 6 * self.n))
+        for partners in self._wall_partners(t):
+            if partners is None:
+                continue
+            pairs, ppos, prad, _, _ = partners
+            cpos = np.vstack([self.positions, ppos])
+            crad = np.concatenate([self.radii, prad])
+            mobile = np.arange(len(crad)) < self.n
+            total = total + resistance_matrix(cpos, crad, self.box_at(t), self.wall_lub, pairs,
+                                              mobile=mobile)  # fmt: skip
+        return total
 
 
 def _cholesky(A: scipy.sparse.csr_matrix):
