@@ -4,8 +4,8 @@ import json
 import pytest
 from two_layer_frames import two_layer_frames
 
-from hoomd_confsusp import cli_analyze
 from hoomd_confsusp.analysis import synthetic
+from hoomd_confsusp.cli import analyze as cli_analyze
 
 
 def parse(argv):
@@ -88,4 +88,4 @@ def test_cli_bad_input(tmp_path):
 def test_registered_in_command_modules():
     from hoomd_confsusp import cli
 
-    assert "cli_analyze" in cli.COMMAND_MODULES
+    assert "analyze" in cli.COMMAND_MODULES

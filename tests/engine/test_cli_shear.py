@@ -5,7 +5,7 @@ import json
 import pytest
 
 from hoomd_confsusp.cli import build_parser, main
-from hoomd_confsusp.cli_shear import spec_from_args
+from hoomd_confsusp.cli.shear import spec_from_args
 from hoomd_confsusp.models import ShearCellSpec, Species
 
 

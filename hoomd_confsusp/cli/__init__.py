@@ -1,7 +1,8 @@
 """Command line interface: ``confsusp <command> ...``.
 
-Each command lives in its own module that defines ``add_parser(subparsers)``
-(registering its arguments and setting ``func``); the list below names them.
+Each command lives in its own module of this package that defines
+``add_parser(subparsers)`` (registering its arguments and setting ``func``); the list
+below names them. ``python -m hoomd_confsusp.cli`` runs :func:`main`.
 """
 
 from __future__ import annotations
@@ -10,15 +11,15 @@ import argparse
 import importlib
 import sys
 
-# Modules (relative to hoomd_confsusp) that each register one subcommand.
+# Modules (relative to hoomd_confsusp.cli) that each register one subcommand.
 COMMAND_MODULES = [
-    "cli_evaluate",
-    "cli_shear",
-    "cli_analyze",
-    "cli_brownian",
-    "cli_demo",
-    "cli_stokesian",
-    "cli_experiment",
+    "evaluate",
+    "shear",
+    "analyze",
+    "brownian",
+    "demo",
+    "stokesian",
+    "experiment",
 ]
 
 
@@ -30,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        module = importlib.import_module(f"hoomd_confsusp.{name}")
+        module = importlib.import_module(f"hoomd_confsusp.cli.{name}")
         module.add_parser(sub)
     return parser
 
@@ -50,7 +51,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"\nconfsusp {args.command}: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

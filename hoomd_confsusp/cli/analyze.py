@@ -99,9 +99,9 @@ def run(args) -> int:
     """Run the analysis described by the parsed arguments."""
     import freud
 
-    from .analysis import figures
-    from .analysis.regime import RegimeThresholds
-    from .analysis.trajectory import AnalysisOptions, analyze_trajectory
+    from hoomd_confsusp.analysis import figures
+    from hoomd_confsusp.analysis.regime import RegimeThresholds
+    from hoomd_confsusp.analysis.trajectory import AnalysisOptions, analyze_trajectory
 
     for name in ("bin_width", "contact_tolerance"):
         v = getattr(args, name)
@@ -136,7 +136,7 @@ def run(args) -> int:
         json.dump(json_safe(doc), fh, indent=1, allow_nan=False)
     written = [path]
     if not args.no_figures:
-        from .analysis.frames import read_frame
+        from hoomd_confsusp.analysis.frames import read_frame
 
         last = result.last
         conf = read_frame(args.trajectory, result.frames[-1])
@@ -217,7 +217,7 @@ def _strain_record(path, frames, direction=None) -> dict:
     """
     import warnings
 
-    from .analysis.strain import effective_strain
+    from hoomd_confsusp.analysis.strain import effective_strain
 
     try:
         with warnings.catch_warnings():

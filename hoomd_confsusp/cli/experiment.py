@@ -110,7 +110,7 @@ def add_parser(subparsers) -> None:
 
 def run_import(args) -> int:
     """Run ``confsusp import-tracks``."""
-    from .experiment import read_tracks
+    from hoomd_confsusp.experiment import read_tracks
 
     if args.gradient == args.flow:
         raise ValueError("--flow and --gradient must name different columns")
@@ -146,8 +146,8 @@ def run_import(args) -> int:
 
 def run_strain(args) -> int:
     """Run ``confsusp strain``."""
-    from .analysis import strain
-    from .io import atomic_write_json
+    from hoomd_confsusp.analysis import strain
+    from hoomd_confsusp.io import atomic_write_json
 
     omega = None
     if args.frequency is not None:
