@@ -16,6 +16,7 @@ import sys
 import pytest
 
 import hoomd_confsusp
+from hoomd_confsusp._deprecated import MOVED
 
 DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs"
 
@@ -30,7 +31,10 @@ def documented_modules():
 def public_modules():
     out = []
     for info in pkgutil.walk_packages(hoomd_confsusp.__path__, "hoomd_confsusp."):
-        if not any(part.startswith("_") for part in info.name.split(".")):
+        # the old paths of moved modules (deprecated shims) are not documented
+        if not any(part.startswith("_") for part in info.name.split(".")) and (
+            info.name not in MOVED
+        ):
             out.append(info.name)
     return out
 

@@ -1,0 +1,5 @@
+"""Deprecated: this module is now :mod:`hoomd_confsusp.cli.evaluate` (importing it warns)."""
+
+from hoomd_confsusp._deprecated import alias_moved_module
+
+alias_moved_module(__name__)
