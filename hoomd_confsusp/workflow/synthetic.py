@@ -1,6 +1,6 @@
 """A stand-in shear engine that writes made-up but plausible output in a fraction of a second.
 
-:func:`run_shear` has the signature of :func:`hoomd_confsusp.shear.run_shear` and
+:func:`run_shear` has the signature of :func:`hoomd_confsusp.shear.run.run_shear` and
 writes a small ``trajectory.gsd`` (HOOMD schema, wall planes logged) and
 ``summary.json``. Its viscosity is an invented smooth function of the gap with the
 seed's three regimes, and its configurations are layered with a spread that grows
