@@ -34,6 +34,12 @@ every time step,
 
 with V the volume the suspension can reach (slab: :math:`L_x H L_z`, H wall-to-wall).
 
+With a :class:`~hoomd_confsusp.brownian.reservoir.Reservoir`, grand-canonical insertion
+and deletion attempts run between the steps (every ``reservoir.interval`` steps,
+``reservoir.attempts`` each time, or on demand with :meth:`BrownianSimulation.exchange`),
+so that N follows the reservoir's chemical potential; the particle arrays then change
+length and order, and :attr:`BrownianSimulation.tags` follows each sphere.
+
 Units: lengths in the reference radius a (the radii are given in a), energies in the
 ``kT`` you pass, drag in ``drag`` = :math:`\zeta_0 = 6\pi\eta_f a`. The diffusion time is
 :math:`\tau_D = \zeta_0 a^2 / k_BT`; with the defaults (kT = drag = 1) times are in
@@ -50,6 +56,7 @@ import numpy as np
 
 from hoomd_confsusp import _core, _validate
 from hoomd_confsusp.box import Box
+from hoomd_confsusp.brownian.reservoir import Reservoir
 from hoomd_confsusp.contact import WallLJ
 
 
@@ -107,6 +114,12 @@ class StepAverages:
         overlaps_per_step: corrected pairs per step.
         wall_contacts_per_step: sphere-wall interactions per step.
         rebuilds: pair-list rebuilds.
+        n_mean: mean number of spheres over the steps.
+        phi_mean: mean volume fraction over the steps.
+        insert_attempts: grand-canonical insertion attempts (with a reservoir).
+        insert_accepted: accepted insertions.
+        delete_attempts: deletion attempts.
+        delete_accepted: accepted deletions.
     """
 
     steps: int
@@ -123,6 +136,12 @@ class StepAverages:
     sweeps_per_step: float = 1.0
     sweeps_max: int = 1
     unconverged_steps: int = 0
+    n_mean: float = 0.0
+    phi_mean: float = 0.0
+    insert_attempts: int = 0
+    insert_accepted: int = 0
+    delete_attempts: int = 0
+    delete_accepted: int = 0
 
     @property
     def pressure(self) -> float:
@@ -148,6 +167,8 @@ class BrownianSimulation:
         max_sweeps: Heyes-Melrose sweeps allowed per step (1: the seed's single pass).
         overlap_tolerance: the sweeps stop once no pair overlaps by more than this
             fraction of a_i + a_j.
+        reservoir: exchange spheres with this reservoir (grand-canonical moves); then
+            ``positions`` may be empty, shape (0, 3).
 
     Raises:
         ValueError: on bad input (non-positive kT or drag, a slab without walls, spheres
@@ -167,9 +188,18 @@ class BrownianSimulation:
         max_overlap: float = 0.2,
         max_sweeps: int = 100,
         overlap_tolerance: float = 1e-3,
+        reservoir: Reservoir | None = None,
     ):
         pos = _validate.as_vectors("positions", positions)
         rad = _validate.as_radii("radii", radii, pos.shape[0])
+        if reservoir is not None and not isinstance(reservoir, Reservoir):
+            raise ValueError(
+                f"reservoir: expected a hoomd_confsusp.brownian.Reservoir, got "
+                f"{type(reservoir).__name__}"
+            )
+        if pos.shape[0] == 0 and reservoir is None:
+            raise ValueError("positions: no spheres (an empty cell needs a reservoir)")
+        sizes = np.concatenate([rad, reservoir.radii if reservoir is not None else []])
         self.kT = _validate.positive("kT", kT)
         self.drag = _validate.positive("drag", drag)
         self.max_overlap = _validate.positive("max_overlap", max_overlap)
@@ -189,10 +219,10 @@ class BrownianSimulation:
         if box.kind == "lees_edwards" and walls is not None:
             raise ValueError("walls: a Lees-Edwards box is periodic in y and takes no walls")
         if box.kind == "slab":
-            if box.Ly <= 2.0 * rad.max():
+            if box.Ly <= 2.0 * sizes.max():
                 raise ValueError(
                     f"box.Ly: the gap H = {box.Ly} is not wider than the largest sphere "
-                    f"diameter {2 * rad.max()}"
+                    f"diameter {2 * sizes.max()}"
                 )
             outside = np.abs(pos[:, 1]) > box.Ly / 2
             if np.any(outside):
@@ -202,7 +232,9 @@ class BrownianSimulation:
         self.radii = rad
         self.zeta = self.drag * rad
         self.walls = walls
-        self.skin = 0.4 * float(rad.min()) if skin is None else _validate.positive("skin", skin)
+        self.reservoir = reservoir
+        self.skin = (0.4 * float(sizes.min()) if skin is None
+                     else _validate.positive("skin", skin))  # fmt: skip
         self._box = box
         self.engine = _core.BrownianEngine(
             pos, rad, self.zeta, box.kind_code, box.Lx, box.Ly, box.Lz, self.skin
@@ -214,6 +246,9 @@ class BrownianSimulation:
                 True, -box.Ly / 2, box.Ly / 2, p.epsilon, p.sigma, p.alpha, p.r_cut, walls.implicit
             )
         self.engine.set_strain(box.strain)
+        if reservoir is not None:
+            r = np.array(reservoir.radii)
+            self.engine.set_reservoir(r, self.drag * r, reservoir.activities(), self.kT)
         self.time = 0.0
         self.strain = float(box.strain)
         self.step_count = 0
@@ -237,6 +272,14 @@ class BrownianSimulation:
     def positions(self) -> np.ndarray:
         """(N, 3) wrapped centres [a] (a copy)."""
         return self.engine.positions()
+
+    @property
+    def tags(self) -> np.ndarray:
+        """(N,) int64 identity of each sphere, unique over the run.
+
+        Insertions get new tags; a deletion moves the last sphere into the freed slot.
+        """
+        return self.engine.tags()
 
     @property
     def images(self) -> np.ndarray:
@@ -276,10 +319,22 @@ class BrownianSimulation:
         self.rng = np.random.default_rng(np.random.SeedSequence([self.seed, *map(int, key)]))
 
     def restore(self, positions, images, displacement, time: float, strain: float, step: int,
-                lengths: tuple[float, float] | None = None) -> None:  # fmt: skip
-        """Set the state from a checkpoint (float64 positions, images, counters)."""
+                lengths: tuple[float, float] | None = None, radii=None, tags=None,
+                next_tag: int | None = None) -> None:  # fmt: skip
+        """Set the state from a checkpoint (float64 positions, images, counters).
+
+        ``radii``, ``tags`` and ``next_tag`` (all three or none) replace the particle set,
+        for a run whose N changed by exchange with a reservoir.
+        """
         if lengths is not None:
             self.engine.rescale(float(lengths[0]), float(lengths[1]))
+        if radii is not None:
+            rad = _validate.as_radii("radii", radii)
+            self.engine.set_particles(
+                _validate.as_vectors("positions", positions, rad.size), rad, self.drag * rad,
+                np.ascontiguousarray(tags, dtype=np.int64), int(next_tag),
+            )  # fmt: skip
+            self._sync()
         self.engine.set_positions(_validate.as_vectors("positions", positions, self.n))
         self.engine.set_images(np.ascontiguousarray(images, dtype=np.int32))
         self.engine.set_total_displacement(
@@ -288,6 +343,35 @@ class BrownianSimulation:
         self.time, self.strain, self.step_count = float(time), float(strain), int(step)
         self.engine.set_strain(self.strain)
 
+    def _sync(self) -> None:
+        """Refresh the per-sphere arrays after the engine's particle set changed."""
+        self.radii = self.engine.radii()
+        self.zeta = self.drag * self.radii
+        self._amp = np.sqrt(2.0 * self.kT / self.zeta)[:, None]
+
+    # -- exchange with the reservoir ----------------------------------------------
+    def exchange(self, attempts: int | None = None) -> int:
+        """One round of grand-canonical insertion/deletion attempts (no Brownian step).
+
+        Called between steps by :meth:`run`; called alone in a loop it is a pure Monte
+        Carlo sampler of the grand-canonical hard-sphere (+ wall) ensemble.
+
+        Args:
+            attempts: number of attempts (default ``reservoir.attempts``).
+
+        Returns:
+            The number of accepted moves (counted in :meth:`averages` as well).
+        """
+        if self.reservoir is None:
+            raise ValueError("exchange: this simulation has no reservoir (reservoir=...)")
+        m = self.reservoir.attempts if attempts is None else attempts
+        if isinstance(m, bool) or int(m) != m or m < 0:
+            raise ValueError(f"attempts: expected a non-negative integer, got {attempts!r}")
+        accepted = int(self.engine.exchange(self.rng.random((int(m), 6))))
+        if accepted:
+            self._sync()
+        return accepted
+
     # -- dynamics -----------------------------------------------------------------
     def run(
         self,
@@ -295,6 +379,7 @@ class BrownianSimulation:
         dt: float,
         strain_of_time: Callable[[float], float] | None = None,
         lengths_of_time: Callable[[float], tuple[float, float]] | None = None,
+        exchange: bool = True,
     ) -> None:
         """Advance ``n_steps`` steps of length ``dt``.
 
@@ -306,6 +391,8 @@ class BrownianSimulation:
                 the Lees-Edwards images with gamma. None: no flow.
             lengths_of_time: (Lx(t), Lz(t)) of an affine compression in the periodic
                 directions, applied at the end of each step. None: fixed box.
+            exchange: with a reservoir, run an exchange round after every step whose
+                count is a multiple of ``reservoir.interval`` (False: none in this call).
 
         Raises:
             OverlapError: if a step produced an overlap above ``max_overlap``.
@@ -314,16 +401,16 @@ class BrownianSimulation:
         n_steps = int(n_steps)
         if n_steps < 0:
             raise ValueError(f"n_steps: must be non-negative, got {n_steps}")
-        eng, rng = self.engine, self.rng
+        eng = self.engine
+        every = self.reservoir.interval if (exchange and self.reservoir is not None) else 0
         amp = self._amp * math.sqrt(dt)
-        shape = (self.n, 3)
         for _ in range(n_steps):
             t_next = self.time + dt
             dgamma = 0.0
             if strain_of_time is not None:
                 g_next = float(strain_of_time(t_next))
                 dgamma = g_next - self.strain
-            dx = rng.standard_normal(shape)
+            dx = self.rng.standard_normal((self.n, 3))
             dx *= amp
             worst = eng.step(dx, dt, dgamma)
             if strain_of_time is not None:
@@ -334,6 +421,8 @@ class BrownianSimulation:
                 eng.rescale(float(Lx), float(Lz))
             self.time = t_next
             self.step_count += 1
+            if every and self.step_count % every == 0 and self.exchange():
+                amp = self._amp * math.sqrt(dt)
             if worst > self.max_overlap:
                 raise OverlapError(
                     f"dt: the time step {dt:g} is too large: at step {self.step_count} a pair "
@@ -350,11 +439,13 @@ class BrownianSimulation:
         # sigma = -(1/V) sum r (x) F
         stress = -np.asarray(acc["stress_sum"], dtype=float).reshape(3, 3) * norm
         n_over = int(acc["overlaps"])
+        # sum of N / V; without exchange N is constant (kept as N sum(1/V), as before)
+        density = acc["density_sum"] if self.reservoir else self.n * acc["inv_volume_sum"]
         return StepAverages(
             steps=steps,
             stress_hard_sphere=stress,
             pressure_hard_sphere=float(-np.trace(stress) / 3.0),
-            pressure_ideal=float(self.n * self.kT * acc["inv_volume_sum"] * norm),
+            pressure_ideal=float(self.kT * norm * density),
             wall_force_bottom=float(acc["wall_bottom_sum"] * norm),
             wall_force_top=float(acc["wall_top_sum"] * norm),
             overlap_mean=float(acc["overlap_sum"] / n_over) if n_over else 0.0,
@@ -365,4 +456,10 @@ class BrownianSimulation:
             sweeps_per_step=int(acc["sweeps"]) * norm,
             sweeps_max=int(acc["sweeps_max"]),
             unconverged_steps=int(acc["unconverged_steps"]),
+            n_mean=float(acc["n_sum"]) * norm if steps else float(self.n),
+            phi_mean=float(acc["phi_sum"]) * norm if steps else self.phi,
+            insert_attempts=int(acc["insert_attempts"]),
+            insert_accepted=int(acc["insert_accepted"]),
+            delete_attempts=int(acc["delete_attempts"]),
+            delete_accepted=int(acc["delete_accepted"]),
         )

@@ -20,11 +20,19 @@
 // A Verlet list of pairs within `skin` of contact is kept and rebuilt when the largest
 // accumulated displacement, the Lees-Edwards offset change and the affine box change
 // could have brought an unlisted pair into contact.
+//
+// Exchange with a reservoir (set_reservoir, exchange): grand-canonical insertion and
+// deletion attempts between steps, with the Metropolis rule of core/grand_canonical.hpp,
+// the hard-sphere overlap test (contact distance a_i + a_j) and the Boltzmann factor of
+// the wall energy. The particle arrays grow and shrink (a deletion moves the last
+// particle into the freed slot); every particle keeps a tag, unique over the run, so that
+// drivers can follow it across exchanges.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -32,8 +40,10 @@
 #include "box.hpp"
 #include "core/brownian_physics.hpp"
 #include "core/contact.hpp"
+#include "core/grand_canonical.hpp"
 #include "core/vec3.hpp"
 #include "core/wall.hpp"
+#include "exchange_grid.hpp"
 #include "neighbor.hpp"
 
 namespace confsusp {
@@ -53,6 +63,18 @@ struct BrownianAccumulators {
     long sweeps = 0;            // Heyes-Melrose sweeps, summed over steps
     long sweeps_max = 0;        // most sweeps in one step
     long unconverged_steps = 0; // repeated sweeps: steps whose last sweep still found overlaps > tolerance
+    double n_sum = 0.0;         // sum over steps of N
+    double density_sum = 0.0;   // sum over steps of N / V
+    double phi_sum = 0.0;       // sum over steps of the volume fraction (solid volume / V)
+    long insert_attempts = 0, insert_accepted = 0; // grand-canonical moves
+    long delete_attempts = 0, delete_accepted = 0;
+};
+
+// A species the reservoir exchanges: radius, drag of an inserted sphere, activity z.
+struct ReservoirSpecies {
+    double radius = 1.0;
+    double zeta = 1.0;
+    double activity = 0.0;
 };
 
 class BrownianEngine {
@@ -61,12 +83,12 @@ class BrownianEngine {
                    const Box& box, double skin)
         : n_(n), box_(box), skin_(skin), pos_(pos, pos + 3 * n), radius_(radius, radius + n),
           zeta_(zeta, zeta + n), image_(3 * n, 0), moved_(3 * n, 0.0), total_(3 * n, 0.0),
-          corr_(3 * n, 0.0) {
-        a_max_ = 0.0;
+          corr_(3 * n, 0.0), tag_(n) {
         for (std::size_t k = 0; k < n; ++k)
-            a_max_ = std::max(a_max_, radius_[k]);
+            tag_[k] = static_cast<int64_t>(k);
+        next_tag_ = static_cast<int64_t>(n);
+        particles_changed();
         wrap_all();
-        stale_ = true;
     }
 
     // --- configuration -----------------------------------------------------------
@@ -74,6 +96,11 @@ class BrownianEngine {
     const std::vector<double>& positions() const { return pos_; }
     const std::vector<int32_t>& images() const { return image_; }
     const std::vector<double>& total_displacement() const { return total_; }
+    const std::vector<double>& radii() const { return radius_; }
+    const std::vector<double>& drag() const { return zeta_; }
+    const std::vector<int64_t>& tags() const { return tag_; }
+    int64_t next_tag() const { return next_tag_; }
+    double solid_volume() const { return solid_; }
     const Box& box() const { return box_; }
     std::size_t n_pairs() const { return pairs_.i.size(); }
 
@@ -81,6 +108,25 @@ class BrownianEngine {
         std::copy(pos, pos + 3 * n_, pos_.begin());
         wrap_all();
         stale_ = true;
+        grid_valid_ = false;
+    }
+
+    // Replace the whole particle set (a checkpoint of a run whose N changed): positions,
+    // radii, drags, tags and the next tag to hand out; images and displacements start at 0.
+    void set_particles(const double* pos, const double* radius, const double* zeta,
+                       const int64_t* tags, std::size_t n, int64_t next_tag) {
+        n_ = n;
+        pos_.assign(pos, pos + 3 * n);
+        radius_.assign(radius, radius + n);
+        zeta_.assign(zeta, zeta + n);
+        tag_.assign(tags, tags + n);
+        next_tag_ = next_tag;
+        image_.assign(3 * n, 0);
+        moved_.assign(3 * n, 0.0);
+        total_.assign(3 * n, 0.0);
+        corr_.assign(3 * n, 0.0);
+        particles_changed();
+        wrap_all();
     }
     // Force a pair-list rebuild at the next step (makes a run resumed from a checkpoint
     // sum in exactly the same order as an uninterrupted one).
@@ -106,6 +152,7 @@ class BrownianEngine {
         double off = strain * box_.L[1];
         off -= box_.L[0] * std::floor(off / box_.L[0] + 0.5);
         box_.x_offset = off;
+        grid_valid_ = false;
     }
 
     // Affine rescaling of the periodic lengths (x, z) to Lx, Lz: positions are scaled
@@ -122,6 +169,7 @@ class BrownianEngine {
         budget_ += (2.0 * a_max_ + skin_) * std::max(std::abs(1.0 - sx), std::abs(1.0 - sz));
         if (box_.periodic_y())
             set_strain(strain_);
+        grid_valid_ = false;
     }
 
     double volume() const {
@@ -221,6 +269,10 @@ class BrownianEngine {
         for (int c = 0; c < 9; ++c)
             acc_.stress_sum.m[c] += virial.m[c] / V;
         acc_.inv_volume_sum += 1.0 / V;
+        acc_.n_sum += static_cast<double>(n_);
+        acc_.density_sum += static_cast<double>(n_) / V;
+        acc_.phi_sum += solid_ / V;
+        grid_valid_ = false;
         acc_.wall_bottom_sum += f_bottom / area;
         acc_.wall_top_sum += f_top / area;
         ++acc_.steps;
@@ -257,7 +309,206 @@ class BrownianEngine {
         tolerance_ = tolerance;
     }
 
+    // --- exchange with a reservoir (core/grand_canonical.hpp) ---------------------
+    // species: the exchanged species (activity z_s >= 0 each, one positive); kT: the
+    // energy unit of the wall potential. An existing sphere whose radius matches no
+    // species with z_s > 0 is never deleted.
+    void set_reservoir(const std::vector<ReservoirSpecies>& species, double kT) {
+        if (!(kT > 0.0))
+            throw std::invalid_argument("kT: must be positive");
+        double total = 0.0;
+        for (const auto& sp : species) {
+            if (!(sp.radius > 0.0) || !(sp.zeta > 0.0) || !(sp.activity >= 0.0) ||
+                !std::isfinite(sp.activity))
+                throw std::invalid_argument(
+                    "reservoir: radii and drags must be positive, activities finite and >= 0");
+            total += sp.activity;
+        }
+        if (!species.empty() && !(total > 0.0))
+            throw std::invalid_argument("reservoir: at least one activity must be positive");
+        species_ = species;
+        z_total_ = total;
+        beta_ = 1.0 / kT;
+        grid_valid_ = false;
+    }
+
+    bool has_reservoir() const { return !species_.empty(); }
+
+    // y range of trial insertions: the gap between the walls, or the periodic box.
+    double y_low() const { return walls_ ? y_bottom_ : -0.5 * box_.L[1]; }
+    double y_high() const { return walls_ ? y_top_ : 0.5 * box_.L[1]; }
+
+    // Wall energy over kT of a centre at height y (0 without walls; +inf on or beyond a
+    // wall plane).
+    double beta_wall_energy(double y) const {
+        if (!walls_)
+            return 0.0;
+        const double rb = y - y_bottom_, rt = y_top_ - y;
+        if (!(rb > 0.0) || !(rt > 0.0))
+            return std::numeric_limits<double>::infinity();
+        return beta_ * (wall_energy(wall_, rb) + wall_energy(wall_, rt));
+    }
+
+    // Acceptance probability of inserting a sphere of species s at x (0 if it overlaps).
+    double insertion_acceptance(const double* x, std::size_t s) {
+        check_reservoir();
+        if (s >= species_.size())
+            throw std::invalid_argument("species: index out of range");
+        ensure_grid();
+        if (grid_.overlaps(x, species_[s].radius, pos_.data(), radius_.data()))
+            return 0.0;
+        return gc_insert_acceptance(z_total_, volume(), n_, beta_wall_energy(x[1]));
+    }
+
+    // Acceptance probability of deleting particle k.
+    double deletion_acceptance(std::size_t k) const {
+        check_reservoir();
+        if (k >= n_)
+            throw std::invalid_argument("particle: index out of range");
+        if (!exchangeable(radius_[k]))
+            return 0.0;
+        return gc_delete_acceptance(z_total_, volume(), n_, -beta_wall_energy(pos_[3 * k + 1]));
+    }
+
+    // Insert a sphere of species s at x (no test): it becomes the last particle.
+    void insert(const double* x, std::size_t s) {
+        check_reservoir();
+        if (s >= species_.size())
+            throw std::invalid_argument("species: index out of range");
+        ensure_grid();
+        const ReservoirSpecies& sp = species_[s];
+        for (int c = 0; c < 3; ++c)
+            pos_.push_back(x[c]);
+        radius_.push_back(sp.radius);
+        zeta_.push_back(sp.zeta);
+        tag_.push_back(next_tag_++);
+        for (int c = 0; c < 3; ++c) {
+            image_.push_back(0);
+            moved_.push_back(0.0);
+            total_.push_back(0.0);
+            corr_.push_back(0.0);
+        }
+        ++n_;
+        wrap_one(n_ - 1);
+        grid_.add(static_cast<int32_t>(n_ - 1), &pos_[3 * (n_ - 1)]);
+        solid_ += sphere_volume(sp.radius);
+        a_max_ = std::max(a_max_, sp.radius);
+        stale_ = true;
+    }
+
+    // Delete particle k: the last particle takes its slot (and keeps its tag).
+    void remove(std::size_t k) {
+        if (k >= n_)
+            throw std::invalid_argument("particle: index out of range");
+        ensure_grid();
+        const std::size_t last = n_ - 1;
+        solid_ -= sphere_volume(radius_[k]);
+        grid_.remove(static_cast<int32_t>(k));
+        if (k != last) {
+            grid_.relabel(static_cast<int32_t>(last), static_cast<int32_t>(k));
+            for (int c = 0; c < 3; ++c) {
+                pos_[3 * k + c] = pos_[3 * last + c];
+                image_[3 * k + c] = image_[3 * last + c];
+                moved_[3 * k + c] = moved_[3 * last + c];
+                total_[3 * k + c] = total_[3 * last + c];
+            }
+            radius_[k] = radius_[last];
+            zeta_[k] = zeta_[last];
+            tag_[k] = tag_[last];
+        }
+        pos_.resize(3 * last);
+        image_.resize(3 * last);
+        moved_.resize(3 * last);
+        total_.resize(3 * last);
+        corr_.resize(3 * last);
+        radius_.resize(last);
+        zeta_.resize(last);
+        tag_.resize(last);
+        n_ = last;
+        stale_ = true;
+    }
+
+    // `attempts` insertion/deletion attempts from the uniform deviates u (6 per attempt,
+    // in [0, 1)): u0 < 1/2 an insertion (species by u4 in proportion to the activities,
+    // position (u1, u2, u3) uniform in the reachable volume), else a deletion of particle
+    // floor(u1 N); accepted when u5 < the acceptance probability. Returns the number of
+    // accepted moves.
+    long exchange(const double* u, std::size_t attempts) {
+        check_reservoir();
+        ensure_grid();
+        const double Lx = box_.L[0], Lz = box_.L[2], lo = y_low(), hi = y_high();
+        long accepted = 0;
+        for (std::size_t q = 0; q < attempts; ++q) {
+            const double* w = u + 6 * q;
+            if (w[0] < 0.5) {
+                ++acc_.insert_attempts;
+                std::size_t s = 0;
+                double cum = species_[0].activity;
+                while (s + 1 < species_.size() && w[4] * z_total_ >= cum)
+                    cum += species_[++s].activity;
+                const double x[3] = {(w[1] - 0.5) * Lx, lo + w[2] * (hi - lo), (w[3] - 0.5) * Lz};
+                if (w[5] < insertion_acceptance(x, s)) {
+                    insert(x, s);
+                    ++acc_.insert_accepted;
+                    ++accepted;
+                }
+            } else {
+                ++acc_.delete_attempts;
+                if (n_ == 0)
+                    continue;
+                const std::size_t k =
+                    std::min(n_ - 1, static_cast<std::size_t>(w[1] * static_cast<double>(n_)));
+                if (w[5] < deletion_acceptance(k)) {
+                    remove(k);
+                    ++acc_.delete_accepted;
+                    ++accepted;
+                }
+            }
+        }
+        if (accepted)
+            particles_changed();
+        return accepted;
+    }
+
   private:
+    static double sphere_volume(double a) { return 4.0 / 3.0 * kPi * a * a * a; }
+
+    void check_reservoir() const {
+        if (species_.empty())
+            throw std::invalid_argument("reservoir: not set (set_reservoir)");
+        if (box_.kind == BoxKind::Slab && !walls_)
+            throw std::invalid_argument("reservoir: a slab needs its walls for the exchange");
+    }
+
+    bool exchangeable(double radius) const {
+        for (const auto& sp : species_)
+            if (sp.radius == radius && sp.activity > 0.0)
+                return true;
+        return false;
+    }
+
+    // After the particle set changed: largest radius, solid volume, pair list, grid.
+    void particles_changed() {
+        a_max_ = 0.0;
+        solid_ = 0.0;
+        for (std::size_t k = 0; k < n_; ++k) {
+            a_max_ = std::max(a_max_, radius_[k]);
+            solid_ += sphere_volume(radius_[k]);
+        }
+        stale_ = true;
+        grid_valid_ = false;
+    }
+
+    void ensure_grid() {
+        if (grid_valid_)
+            return;
+        double a = a_max_;
+        for (const auto& sp : species_)
+            a = std::max(a, sp.radius);
+        grid_.build(pos_.data(), n_, box_, y_low(), y_high(), 2.0 * a);
+        grid_valid_ = true;
+    }
+
     // One Jacobi sweep of the Heyes-Melrose rule over the listed pairs: every pair that
     // overlaps in the current configuration is pushed apart by its overlap, all moves
     // computed from the same configuration, then applied. Adds the equivalent forces'
@@ -303,25 +554,28 @@ class BrownianEngine {
     }
 
     void wrap_all() {
-        for (std::size_t k = 0; k < n_; ++k) {
-            double* x = &pos_[3 * k];
-            int32_t* im = &image_[3 * k];
-            if (box_.periodic_y()) {
-                const double Ly = box_.L[1];
-                const double ny = std::floor(x[1] / Ly + 0.5);
-                if (ny != 0.0) {
-                    x[1] -= ny * Ly;
-                    x[0] -= ny * box_.x_offset;
-                    im[1] += static_cast<int32_t>(ny);
-                }
+        for (std::size_t k = 0; k < n_; ++k)
+            wrap_one(k);
+    }
+
+    void wrap_one(std::size_t k) {
+        double* x = &pos_[3 * k];
+        int32_t* im = &image_[3 * k];
+        if (box_.periodic_y()) {
+            const double Ly = box_.L[1];
+            const double ny = std::floor(x[1] / Ly + 0.5);
+            if (ny != 0.0) {
+                x[1] -= ny * Ly;
+                x[0] -= ny * box_.x_offset;
+                im[1] += static_cast<int32_t>(ny);
             }
-            for (int c : {0, 2}) {
-                const double L = box_.L[c];
-                const double nc = std::floor(x[c] / L + 0.5);
-                if (nc != 0.0) {
-                    x[c] -= nc * L;
-                    im[c] += static_cast<int32_t>(nc);
-                }
+        }
+        for (int c : {0, 2}) {
+            const double L = box_.L[c];
+            const double nc = std::floor(x[c] / L + 0.5);
+            if (nc != 0.0) {
+                x[c] -= nc * L;
+                im[c] += static_cast<int32_t>(nc);
             }
         }
     }
@@ -352,6 +606,13 @@ class BrownianEngine {
     std::vector<double> pos_, radius_, zeta_;
     std::vector<int32_t> image_;
     std::vector<double> moved_, total_, corr_;
+    std::vector<int64_t> tag_;
+    int64_t next_tag_ = 0;
+    double solid_ = 0.0;
+    std::vector<ReservoirSpecies> species_;
+    double z_total_ = 0.0, beta_ = 1.0;
+    ExchangeGrid grid_;
+    bool grid_valid_ = false;
     PairList pairs_;
     double a_max_ = 0.0;
     double budget_ = 0.0;

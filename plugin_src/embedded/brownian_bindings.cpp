@@ -16,6 +16,7 @@
 #include "brownian.hpp"
 #include "checks.hpp"
 #include "core/brownian_physics.hpp"
+#include "core/grand_canonical.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -28,12 +29,28 @@ using confsusp::bindings::Array2;
 using confsusp::bindings::check_shape_n3;
 using confsusp::bindings::make_box;
 using IArray2 = nb::ndarray<const int32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using TagArray = nb::ndarray<const int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 template <typename T>
 nb::ndarray<nb::numpy, T> copy_out(const std::vector<T>& v, std::size_t n) {
     auto* heap = new std::vector<T>(v);
     nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
     return nb::ndarray<nb::numpy, T>(heap->data(), {n, 3}, owner);
+}
+
+template <typename T>
+nb::ndarray<nb::numpy, T> copy_out_1d(const std::vector<T>& v) {
+    auto* heap = new std::vector<T>(v);
+    nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+    return nb::ndarray<nb::numpy, T>(heap->data(), {heap->size()}, owner);
+}
+
+void check_point(const Array1& x) {
+    if (x.shape(0) != 3)
+        throw std::invalid_argument("position: expected 3 coordinates");
+    for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(x.data()[c]))
+            throw std::invalid_argument("position: contains NaN or infinity");
 }
 
 
@@ -75,6 +92,13 @@ nb::dict accumulators_dict(const BrownianAccumulators& a) {
     d["wall_contacts"] = a.wall_contacts;
     d["wall_penetration_max"] = a.wall_penetration_max;
     d["rebuilds"] = a.rebuilds;
+    d["n_sum"] = a.n_sum;
+    d["density_sum"] = a.density_sum;
+    d["phi_sum"] = a.phi_sum;
+    d["insert_attempts"] = a.insert_attempts;
+    d["insert_accepted"] = a.insert_accepted;
+    d["delete_attempts"] = a.delete_attempts;
+    d["delete_accepted"] = a.delete_accepted;
     return d;
 }
 
@@ -103,6 +127,63 @@ void register_brownian(nb::module_& m) {
         .def("images", [](const BrownianEngine& e) { return copy_out(e.images(), e.size()); })
         .def("total_displacement",
              [](const BrownianEngine& e) { return copy_out(e.total_displacement(), e.size()); })
+        .def("radii", [](const BrownianEngine& e) { return copy_out_1d(e.radii()); })
+        .def("drag", [](const BrownianEngine& e) { return copy_out_1d(e.drag()); })
+        .def("tags", [](const BrownianEngine& e) { return copy_out_1d(e.tags()); })
+        .def_prop_ro("next_tag", &BrownianEngine::next_tag)
+        .def_prop_ro("solid_volume", &BrownianEngine::solid_volume)
+        .def("set_particles",
+             [](BrownianEngine& e, Array2 pos, Array1 radius, Array1 zeta, TagArray tags,
+                int64_t next_tag) {
+                 const std::size_t n = radius.shape(0);
+                 check_shape_n3(pos.shape(0), pos.shape(1), n, "positions");
+                 if (zeta.shape(0) != n || tags.shape(0) != n)
+                     throw std::invalid_argument("set_particles: one radius, drag and tag per "
+                                                 "particle");
+                 for (std::size_t k = 0; k < n; ++k)
+                     if (!(radius.data()[k] > 0.0) || !(zeta.data()[k] > 0.0))
+                         throw std::invalid_argument("radii and drag coefficients must be positive");
+                 e.set_particles(pos.data(), radius.data(), zeta.data(), tags.data(), n, next_tag);
+             },
+             "positions"_a, "radii"_a, "drag"_a, "tags"_a, "next_tag"_a)
+        .def("set_reservoir",
+             [](BrownianEngine& e, Array1 radius, Array1 zeta, Array1 activity, double kT) {
+                 const std::size_t m = radius.shape(0);
+                 if (zeta.shape(0) != m || activity.shape(0) != m)
+                     throw std::invalid_argument("reservoir: one radius, drag and activity per "
+                                                 "species");
+                 std::vector<ReservoirSpecies> sp(m);
+                 for (std::size_t s = 0; s < m; ++s)
+                     sp[s] = {radius.data()[s], zeta.data()[s], activity.data()[s]};
+                 e.set_reservoir(sp, kT);
+             },
+             "radii"_a, "drag"_a, "activities"_a, "kT"_a)
+        .def("exchange",
+             [](BrownianEngine& e, Array2 u) {
+                 if (u.shape(1) != 6)
+                     throw std::invalid_argument("exchange: expected uniforms of shape (m, 6)");
+                 const std::size_t m = u.shape(0);
+                 nb::gil_scoped_release release;
+                 return e.exchange(u.data(), m);
+             },
+             "uniforms"_a,
+             "Grand-canonical insertion/deletion attempts, one per row of 6 uniforms in [0, 1); "
+             "returns the number accepted.")
+        .def("insertion_acceptance",
+             [](BrownianEngine& e, Array1 x, std::size_t species) {
+                 check_point(x);
+                 return e.insertion_acceptance(x.data(), species);
+             },
+             "position"_a, "species"_a = 0)
+        .def("deletion_acceptance", &BrownianEngine::deletion_acceptance, "particle"_a)
+        .def("insert",
+             [](BrownianEngine& e, Array1 x, std::size_t species) {
+                 check_point(x);
+                 e.insert(x.data(), species);
+             },
+             "position"_a, "species"_a = 0)
+        .def("remove", &BrownianEngine::remove, "particle"_a)
+        .def("beta_wall_energy", &BrownianEngine::beta_wall_energy, "y"_a)
         .def("set_positions",
              [](BrownianEngine& e, Array2 pos) {
                  check_shape_n3(pos.shape(0), pos.shape(1), e.size(), "positions");
@@ -163,4 +244,12 @@ void register_brownian(nb::module_& m) {
               return std::make_tuple(s.r, s.force);
           },
           "epsilon"_a, "sigma"_a, "alpha"_a, "r_cut"_a, "r_free"_a, "zeta"_a, "dt"_a);
+
+    m.def("carnahan_starling",
+          [](double phi) {
+              if (!(phi >= 0.0 && phi < 1.0))
+                  throw std::invalid_argument("phi: must lie in [0, 1)");
+              return std::make_tuple(carnahan_starling_z(phi), carnahan_starling_mu_excess(phi));
+          },
+          "phi"_a, "(Z = p / (rho kT), beta mu_ex) of the Carnahan-Starling hard-sphere fluid.");
 }

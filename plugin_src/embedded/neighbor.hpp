@@ -51,6 +51,21 @@ inline long floor_div(long k, long n) {
     return k >= 0 ? k / n : -((-k + n - 1) / n);
 }
 
+// Coarsen a cell grid (ncell cells of width `width` per axis) where a sparse system of n
+// particles would otherwise allocate far more cells than particles: halve the axis with
+// the most cells until there are at most 8 n + 64 (cells only get wider).
+inline void coarsen_cells(long* ncell, double* width, std::size_t n) {
+    while (ncell[0] * ncell[1] * ncell[2] > 8 * static_cast<long>(n) + 64) {
+        int ax = 0;
+        for (int k = 1; k < 3; ++k)
+            if (ncell[k] > ncell[ax])
+                ax = k;
+        const double extent = width[ax] * static_cast<double>(ncell[ax]);
+        ncell[ax] = std::max(1L, ncell[ax] / 2);
+        width[ax] = extent / static_cast<double>(ncell[ax]);
+    }
+}
+
 struct PairList {
     std::vector<int32_t> i, j;
 };
@@ -100,17 +115,7 @@ inline PairList build_pairs(const double* pos, const double* radius, std::size_t
             width[ax] = box.L[ax] / static_cast<double>(ncell[ax]);
         }
     }
-    // Coarsen the grid where a sparse system would otherwise allocate far more cells
-    // than particles (cells stay at least r_cut wide).
-    while (ncell[0] * ncell[1] * ncell[2] > 8 * static_cast<long>(n) + 64) {
-        int ax = 0;
-        for (int k = 1; k < 3; ++k)
-            if (ncell[k] > ncell[ax])
-                ax = k;
-        const double extent = width[ax] * static_cast<double>(ncell[ax]);
-        ncell[ax] = std::max(1L, ncell[ax] / 2);
-        width[ax] = extent / static_cast<double>(ncell[ax]);
-    }
+    coarsen_cells(ncell, width, n);
     auto periodic = [&](int ax) { return ax != 1 || box.periodic_y(); };
 
     // Wrapped coordinates and cell of every particle.
