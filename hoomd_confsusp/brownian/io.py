@@ -9,7 +9,9 @@ Layout of an output directory:
   ``particles/velocity`` is the mean velocity over the interval that ended at the frame
   (displacement / interval; the instantaneous Brownian velocity does not exist). Logged
   scalars live under ``log/confsusp/`` (see :data:`LOG_KEYS`); they are averages over
-  the interval unless the name says otherwise.
+  the interval unless the name says otherwise. With a reservoir, N changes from frame to
+  frame (the GSD schema allows it); ``log/particles/confsusp/tag`` holds each sphere's
+  identity, unique over the run, and the :data:`RESERVOIR_LOG_KEYS` are logged.
 * ``checkpoint.npz``: the float64 state after the last completed interval (positions,
   images, unwrapped displacement, time, strain, box lengths, interval index), replaced
   atomically; a resumed run continues from it and draws the same noise.
@@ -57,6 +59,20 @@ LOG_KEYS = {
     "overlap above overlap_tolerance (max_sweeps reached)",
 }
 
+#: Logged in addition with a reservoir (exchange counts are per interval).
+RESERVOIR_LOG_KEYS = {
+    "n_particles": "number of spheres at the frame",
+    "n_mean": "interval mean number of spheres",
+    "phi_mean": "interval mean volume fraction (solid volume / Lx H Lz)",
+    "insert_attempts": "grand-canonical insertion attempts in the interval",
+    "insert_accepted": "accepted insertions in the interval",
+    "delete_attempts": "deletion attempts in the interval",
+    "delete_accepted": "accepted deletions in the interval",
+}
+
+#: The exchange counters of :data:`RESERVOIR_LOG_KEYS`.
+EXCHANGE_COUNTS = ("insert_attempts", "insert_accepted", "delete_attempts", "delete_accepted")
+
 STAGE_CODES = {"initial": -1, "compress": 0, "equilibrate": 1, "shear": 2}
 
 
@@ -81,11 +97,12 @@ def load_checkpoint(path: str) -> dict | None:
 
 
 def make_frame(step: int, lengths, x_offset: float, positions, images, velocities, radii,
-               type_names, typeid, log: dict):  # fmt: skip
+               type_names, typeid, log: dict, tags=None):  # fmt: skip
     """A ``gsd.hoomd.Frame`` in the HOOMD schema.
 
     A Lees-Edwards box is written as HOOMD's sheared box (tilt xy = x_offset / Ly); a
-    slab is an orthorhombic box with Ly = H and the wall planes logged.
+    slab is an orthorhombic box with Ly = H and the wall planes logged. ``tags``: the
+    spheres' identities, logged per particle as ``particles/confsusp/tag``.
     """
     import gsd.hoomd
 
@@ -105,6 +122,8 @@ def make_frame(step: int, lengths, x_offset: float, positions, images, velocitie
     f.log = {
         f"confsusp/{k}": np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in log.items()
     }
+    if tags is not None:
+        f.log["particles/confsusp/tag"] = np.asarray(tags, dtype=np.int64)
     return f
 
 

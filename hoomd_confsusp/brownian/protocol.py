@@ -18,6 +18,10 @@ zeta_0 = 6 pi eta_f a, tau_D = zeta_0 a^2 / kT):
   omega = Pe / tau_D, and the shear rate amplitude is gamma0 omega.
 * The compression changes Lx and Lz linearly in time (as HOOMD's box-resize ramp) from
   the box at phi_initial to the box at phi, over ``compression_time``.
+* With a ``reservoir`` (:class:`~hoomd_confsusp.brownian.reservoir.Reservoir`) the cell
+  exchanges spheres with it during compression and hold (and shear if
+  ``reservoir.during_shear``): ``n_particles``, ``phi_initial`` and ``phi`` then set the
+  boxes and the initial filling only, and N (hence the gap's phi) follows the reservoir.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ import math
 import numpy as np
 
 from hoomd_confsusp import _validate
+from hoomd_confsusp.brownian.reservoir import Reservoir
 
 STAGES = ("compress", "equilibrate", "shear")
 
@@ -65,6 +70,9 @@ class BrownianProtocol:
         overlap_tolerance: the sweeps stop once no pair overlaps by more than this
             fraction of a_i + a_j.
         seed: random seed.
+        reservoir: exchange spheres with this reservoir (grand-canonical moves); None: a
+            fixed N. Its species must be the protocol's (radius 1, and ``size_ratio`` if
+            bidisperse).
     """
 
     n_particles: int = 2000
@@ -93,6 +101,7 @@ class BrownianProtocol:
     max_sweeps: int = 100
     overlap_tolerance: float = 1e-3
     seed: int = 0
+    reservoir: Reservoir | None = None
 
     def __post_init__(self):
         n = int(self.n_particles)
@@ -143,6 +152,19 @@ class BrownianProtocol:
             raise ValueError("equilibration_frames: a hold needs at least one frame")
         if self.phi_initial != self.phi and self.compression_time == 0:
             raise ValueError("compression_time: must be positive when phi_initial < phi")
+        if isinstance(self.reservoir, dict):
+            object.__setattr__(self, "reservoir", Reservoir.from_dict(self.reservoir))
+        if self.reservoir is not None:
+            if not isinstance(self.reservoir, Reservoir):
+                raise ValueError(
+                    f"reservoir: expected a Reservoir, got {type(self.reservoir).__name__}"
+                )
+            species = tuple(sorted(set(self.radii().tolist()), reverse=True))
+            if tuple(sorted(self.reservoir.radii, reverse=True)) != species:
+                raise ValueError(
+                    f"reservoir.radius: the reservoir's species {self.reservoir.radii} must be "
+                    f"the protocol's sphere radii {species}"
+                )
 
     # -- derived quantities ---------------------------------------------------------
     @property
@@ -215,9 +237,13 @@ class BrownianProtocol:
         return [dict(d, index=k) for k, d in enumerate(out)]
 
     def to_dict(self) -> dict:
-        """Plain-JSON dictionary of the parameters."""
+        """Plain-JSON dictionary of the parameters (``reservoir`` only when set)."""
         d = dataclasses.asdict(self)
         d["aspect"] = list(self.aspect)
+        if self.reservoir is None:
+            del d["reservoir"]
+        else:
+            d["reservoir"] = self.reservoir.to_dict()
         return d
 
     @classmethod

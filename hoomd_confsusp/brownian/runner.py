@@ -6,6 +6,12 @@ The noise of interval k is drawn from ``SeedSequence([seed, k])``, so an interru
 resumed run is identical to an uninterrupted one. Ctrl-C (or SIGTERM) stops after the
 current step; the state of the last completed interval is kept and ``summary.json``
 says ``"status": "interrupted"``.
+
+With a reservoir (``protocol.reservoir``) N changes between frames: each frame holds the
+spheres present at its end, ``particles/velocity`` is 0 for those inserted during the
+interval, ``log/particles/confsusp/tag`` names every sphere, and the summary's
+``reservoir`` block gives the mean N, the gap's mean phi and the acceptance rates against
+the reservoir's volume fraction and pressure.
 """
 
 from __future__ import annotations
@@ -35,6 +41,23 @@ def _types(radii: np.ndarray) -> tuple[list[str], np.ndarray]:
     names = [chr(ord("A") + k) for k in range(len(sizes))]
     typeid = np.searchsorted(-sizes, -radii)
     return names, typeid
+
+
+def _typeid(p: BrownianProtocol, radii: np.ndarray) -> np.ndarray:
+    """Type of each sphere, numbered as the protocol's species (large first)."""
+    sizes = np.unique(p.radii())[::-1]
+    return np.searchsorted(-sizes, -radii)
+
+
+def _interval_velocity(sim, tags0, disp0, t0) -> np.ndarray:
+    """Mean velocity over the interval of the spheres present throughout (others: 0)."""
+    vel = np.zeros((sim.n, 3))
+    tags, disp = sim.tags, sim.displacement
+    order = np.argsort(tags0)
+    k = np.minimum(np.searchsorted(tags0[order], tags), max(tags0.size - 1, 0))
+    found = tags0[order][k] == tags if tags0.size else np.zeros(sim.n, dtype=bool)
+    vel[found] = (disp[found] - disp0[order[k[found]]]) / (sim.time - t0)
+    return vel
 
 
 @contextlib.contextmanager
@@ -67,7 +90,8 @@ def build_simulation(protocol: BrownianProtocol) -> BrownianSimulation:
                               implicit=p.implicit_wall)  # fmt: skip
     return BrownianSimulation(pk.positions, rad, box, walls, kT=p.kT, drag=p.drag, seed=p.seed,
                               max_overlap=p.max_overlap, max_sweeps=p.max_sweeps,
-                              overlap_tolerance=p.overlap_tolerance)  # fmt: skip
+                              overlap_tolerance=p.overlap_tolerance,
+                              reservoir=p.reservoir)  # fmt: skip
 
 
 def run_protocol(
@@ -100,7 +124,7 @@ def run_protocol(
     summary_path = os.path.join(out, "summary.json")
     schedule = p.schedule()
     sim = build_simulation(p)
-    names, typeid = _types(sim.radii)
+    names, _ = _types(p.radii())
     L_start = p.lengths(p.phi_initial)
     L_end = p.lengths(p.phi)
     H = p.H
@@ -113,9 +137,14 @@ def run_protocol(
                 f"resume: {ckpt_path} was written by a different protocol; use a new --out "
                 "or start afresh (--restart)"
             )
+        particles = {}
+        if "radii" in ckpt:  # N may have changed (exchange with a reservoir)
+            particles = dict(radii=ckpt["radii"], tags=ckpt["tags"],
+                             next_tag=int(ckpt["next_tag"]))  # fmt: skip
         sim.restore(ckpt["positions"], ckpt["images"], ckpt["displacement"],
                     float(ckpt["time"]), float(ckpt["strain"]), int(ckpt["step"]),
-                    lengths=(float(ckpt["lengths"][0]), float(ckpt["lengths"][2])))  # fmt: skip
+                    lengths=(float(ckpt["lengths"][0]), float(ckpt["lengths"][2])),
+                    **particles)  # fmt: skip
         done = int(ckpt["interval"]) + 1
         t_shear0 = float(ckpt["t_shear0"])
         frame_log = json.loads(str(ckpt["frame_log"]))
@@ -125,7 +154,7 @@ def run_protocol(
         elif n_frames < done + 1:  # interrupted between checkpoint and frame
             if n_frames < done:
                 raise ValueError(f"resume: {gsd_path} has {n_frames} frames, expected {done + 1}")
-            _append(gsd_path, sim, names, typeid, np.asarray(ckpt["velocity"]), frame_log)
+            _append(gsd_path, sim, p, names, np.asarray(ckpt["velocity"]), frame_log)
         wall_time0 = float(ckpt["wall_time"])
     else:
         for path in (gsd_path, ckpt_path, summary_path):
@@ -135,7 +164,7 @@ def run_protocol(
         frame_log = _frame_log(sim, "initial", None, p, H, shear_rate=0.0)
         vel0 = np.zeros((sim.n, 3))
         _checkpoint(ckpt_path, sim, p, -1, t_shear0, frame_log, vel0, 0.0)
-        _append(gsd_path, sim, names, typeid, vel0, frame_log)
+        _append(gsd_path, sim, p, names, vel0, frame_log)
 
     omega, g0 = p.omega, p.strain_amplitude
 
@@ -163,8 +192,10 @@ def run_protocol(
 
                 sim.reseed(k)
                 sim.engine.invalidate_pairs()  # same summation order after a resume
-                disp0 = sim.displacement
+                disp0, tags0 = sim.displacement, sim.tags
                 t0 = sim.time
+                exchange = p.reservoir is not None and (stage != "shear" or
+                                                        p.reservoir.during_shear)  # fmt: skip
                 per = item["steps"] // item["samples"]
                 samples, sample_t, avgs = [], [], []
                 for s in range(item["samples"]):
@@ -175,6 +206,7 @@ def run_protocol(
                         item["dt"],
                         strain_of_time=strain_of_time if stage == "shear" else None,
                         lengths_of_time=lengths_of_time if stage == "compress" else None,
+                        exchange=exchange,
                     )
                     a = sim.averages()
                     avgs.append(a)
@@ -190,10 +222,10 @@ def run_protocol(
                 )
                 frame_log = _frame_log(sim, stage, avgs, p, H, shear_rate=rate,
                                        samples=samples, sample_time=sample_t)  # fmt: skip
-                vel = (sim.displacement - disp0) / (sim.time - t0)
+                vel = _interval_velocity(sim, tags0, disp0, t0)
                 _checkpoint(ckpt_path, sim, p, k, t_shear0, frame_log, vel,
                             wall_time0 + time.perf_counter() - t_wall)  # fmt: skip
-                _append(gsd_path, sim, names, typeid, vel, frame_log)
+                _append(gsd_path, sim, p, names, vel, frame_log)
                 bar.update(1)
                 bar.set_postfix(stage=stage, phi=f"{sim.phi:.3f}", strain=f"{sim.strain:+.2f}",
                                 refresh=False)  # fmt: skip
@@ -261,12 +293,25 @@ def _frame_log(sim, stage, avgs, p, H, shear_rate, samples=(), sample_time=()) -
     }
     if H is not None:
         log.update(wall_bottom_y=-H / 2, wall_top_y=H / 2, wall_displacement=sim.strain * H)
+    if p.reservoir is not None:
+        w = [a.steps for a in avgs] if avgs else []
+        log.update(
+            n_particles=sim.n,
+            n_mean=float(np.average([a.n_mean for a in avgs], weights=w)) if avgs else sim.n,
+            phi_mean=float(np.average([a.phi_mean for a in avgs], weights=w)) if avgs
+            else sim.phi,
+            **{name: sum(getattr(a, name) for a in avgs or ()) for name in io.EXCHANGE_COUNTS},
+        )  # fmt: skip
     return {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in log.items()}
 
 
 def _checkpoint(path, sim, p, interval, t_shear0, frame_log, vel, wall_time) -> None:
+    particles = {}
+    if p.reservoir is not None:
+        particles = dict(radii=sim.radii, tags=sim.tags, next_tag=np.int64(sim.engine.next_tag))
     io.save_checkpoint(
         path,
+        **particles,
         positions=sim.positions,
         images=sim.images,
         displacement=sim.displacement,
@@ -283,11 +328,12 @@ def _checkpoint(path, sim, p, interval, t_shear0, frame_log, vel, wall_time) -> 
     )
 
 
-def _append(gsd_path, sim, names, typeid, vel, frame_log) -> None:
+def _append(gsd_path, sim, p, names, vel, frame_log) -> None:
     import gsd.hoomd
 
     frame = io.make_frame(sim.step_count, sim.engine.lengths, sim.engine.x_offset, sim.positions,
-                          sim.images, vel, sim.radii, names, typeid, frame_log)  # fmt: skip
+                          sim.images, vel, sim.radii, names, _typeid(p, sim.radii), frame_log,
+                          tags=sim.tags if p.reservoir is not None else None)  # fmt: skip
     mode = "r+" if os.path.exists(gsd_path) else "w"
     with gsd.hoomd.open(gsd_path, mode) as t:
         t.append(frame)
@@ -303,13 +349,20 @@ def summarize(gsd_path: str, p: BrownianProtocol) -> dict:
     (the projection is divided by sinc(omega Delta / 2) to undo that averaging).
     Viscosities are given in kT tau_D / a^3 and relative to the solvent,
     eta_f = drag / (6 pi a).
+
+    Reservoir: the ``reservoir`` block gives the reservoir's phi, activity and
+    Carnahan-Starling pressure and, for each stage with exchange (its second half; the
+    first is taken as a transient), the mean N and phi, the acceptance of insertions and
+    deletions and (slab) the mean normal force per area on each wall, which equals the
+    reservoir's pressure in a wide gap at equilibrium.
     """
     import gsd.hoomd
 
     with gsd.hoomd.open(gsd_path, "r") as t:
         frames = [f.log for f in t]
+    keys = {**io.LOG_KEYS, **(io.RESERVOIR_LOG_KEYS if p.reservoir else {})}
     doc = {"schema": SUMMARY_SCHEMA, "protocol": p.to_dict(), "frames": len(frames),
-           "log_keys": io.LOG_KEYS, "units": {"length": "a (radius of the large spheres)",
+           "log_keys": keys, "units": {"length": "a (radius of the large spheres)",
            "energy": "kT", "time": "tau_D = drag a^2 / kT", "stress": "kT / a^3"}}  # fmt: skip
 
     def col(name, stage=None):
@@ -386,4 +439,43 @@ def summarize(gsd_path: str, p: BrownianProtocol) -> dict:
             sh["wall_force_bottom"] = stats([x[0] for x in col("wall_force_bottom", "shear")[keep]])
             sh["wall_force_top"] = stats([x[0] for x in col("wall_force_top", "shear")[keep]])
         doc["shear"] = sh
+    if p.reservoir is not None:
+        doc["reservoir"] = _reservoir_summary(frames, p, stats)
+    return doc
+
+
+def _reservoir_summary(frames, p: BrownianProtocol, stats) -> dict:
+    res = p.reservoir
+    doc = {
+        "parameters": res.to_dict(),
+        "activities": res.activities().tolist(),
+        "phi_reservoir": res.reservoir_phi(),
+        "pressure_reservoir_carnahan_starling": res.pressure(p.kT),
+    }
+    for stage in ("compress", "equilibrate", "shear"):
+        if stage == "shear" and not res.during_shear:
+            continue
+        rows = [f for f in frames if int(f["confsusp/stage"][0]) == io.STAGE_CODES[stage]]
+        rows = rows[len(rows) // 2 :]  # the first half of the stage: a transient
+        if not rows:
+            continue
+
+        def col(name, rows=rows):
+            return [float(f[f"confsusp/{name}"][0]) for f in rows]
+
+        counts = {k: int(sum(col(k))) for k in io.EXCHANGE_COUNTS}
+        st = {
+            "frames_averaged": len(rows),
+            "n_mean": stats(col("n_mean")),
+            "phi_mean": stats(col("phi_mean")),
+            "insert_acceptance": counts["insert_accepted"] / counts["insert_attempts"]
+            if counts["insert_attempts"] else None,
+            "delete_acceptance": counts["delete_accepted"] / counts["delete_attempts"]
+            if counts["delete_attempts"] else None,
+            **counts,
+        }  # fmt: skip
+        if p.gap is not None:
+            st["wall_force_bottom"] = stats(col("wall_force_bottom"))
+            st["wall_force_top"] = stats(col("wall_force_top"))
+        doc[stage] = st
     return doc

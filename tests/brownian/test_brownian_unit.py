@@ -16,6 +16,7 @@ from hoomd_confsusp.brownian import (
     BrownianSimulation,
     BrownianWalls,
     OverlapError,
+    Reservoir,
     run_protocol,
 )
 from hoomd_confsusp.cli import main
@@ -228,8 +229,10 @@ def test_gsd_schema_and_summary(tmp_path):
     assert doc["phi_final"] == pytest.approx(0.4)
 
 
-def test_resume_reproduces_uninterrupted_run(tmp_path):
-    p = _small()
+# with a reservoir N changes during compression: the checkpoint carries the particle set
+@pytest.mark.parametrize("reservoir", [None, Reservoir(phi=0.3, interval=5, attempts=200)])
+def test_resume_reproduces_uninterrupted_run(tmp_path, reservoir):
+    p = _small(reservoir=reservoir)
     run_protocol(p, str(tmp_path / "a"), progress=False)
     s = run_protocol(p, str(tmp_path / "b"), progress=False, max_intervals=5)
     assert s["status"] == "interrupted"
@@ -240,7 +243,12 @@ def test_resume_reproduces_uninterrupted_run(tmp_path):
         gsd.hoomd.open(str(tmp_path / "b/trajectory.gsd")) as tb,
     ):
         assert len(ta) == len(tb)
-        np.testing.assert_array_equal(ta[-1].particles.position, tb[-1].particles.position)
+        for fa, fb in zip(ta, tb, strict=True):
+            np.testing.assert_array_equal(fa.particles.position, fb.particles.position)
+        if reservoir is not None:
+            assert len({f.particles.N for f in ta}) > 1
+            np.testing.assert_array_equal(ta[-1].log["particles/confsusp/tag"],
+                                          tb[-1].log["particles/confsusp/tag"])  # fmt: skip
         assert (
             ta[-1].log["confsusp/stress_xy_hard_sphere"][0]
             == tb[-1].log["confsusp/stress_xy_hard_sphere"][0]

@@ -7,17 +7,23 @@ of the Carnahan-Starling pressure and chemical potential, and the grand-canonica
 weight z^N / N! exp(-beta U) for the acceptance of a move and its reverse.
 """
 
+import dataclasses
+import json
 import math
 
+import gsd.hoomd
 import numpy as np
 import pytest
 from scipy import integrate, stats
 
 from hoomd_confsusp.box import Box
 from hoomd_confsusp.brownian import (
+    REDUCED,
+    BrownianProtocol,
     BrownianSimulation,
     BrownianWalls,
     Reservoir,
+    run_protocol,
 )
 from hoomd_confsusp.brownian.reservoir import carnahan_starling
 from hoomd_confsusp.contact import WallLJ
@@ -261,3 +267,59 @@ def test_bad_use():
     sim = BrownianSimulation(EMPTY, [], box, reservoir=Reservoir(phi=0.2))
     with pytest.raises(ValueError, match="attempts"):
         sim.exchange(-3)
+
+
+def test_bad_protocol_reservoir():
+    with pytest.raises(ValueError, match="reservoir.radius"):
+        BrownianProtocol(reservoir=Reservoir(phi=0.2, radius=0.5))
+    with pytest.raises(ValueError, match="mixture"):
+        BrownianProtocol(number_ratio=1.0, size_ratio=0.65,
+                         reservoir=Reservoir(phi=0.2, radius=(1.0, 0.65)))  # fmt: skip
+
+
+def _small(**kw):
+    return dataclasses.replace(
+        REDUCED, n_particles=60, gap=3.0, phi=0.25, phi_initial=0.25, compression_time=0.0,
+        equilibration_time=0.2, equilibration_frames=4, cycles=1, frames_per_cycle=4,
+        steps_per_cycle=200, samples_per_frame=5, dt=1e-4,
+        reservoir=Reservoir(phi=0.3, interval=5, attempts=200), **kw,
+    )  # fmt: skip
+
+
+def test_protocol_frames_checkpoint_and_summary(tmp_path):
+    p = _small()
+    assert BrownianProtocol.from_dict(json.loads(json.dumps(p.to_dict()))) == p
+    assert "reservoir" not in dataclasses.replace(p, reservoir=None).to_dict()
+    s = run_protocol(p, str(tmp_path), progress=False)
+    assert s["status"] == "complete"
+    with gsd.hoomd.open(str(tmp_path / "trajectory.gsd")) as t:
+        ns = [f.particles.N for f in t]
+        assert len(set(ns)) > 1  # N follows the reservoir
+        for f in t:
+            n = f.particles.N
+            assert f.particles.position.shape == (n, 3) and f.particles.diameter.shape == (n,)
+            assert f.log["confsusp/n_particles"][0] == n
+            tags = f.log["particles/confsusp/tag"]
+            assert tags.shape == (n,) and np.unique(tags).size == n
+        # shear stage: no exchange by default
+        shear = [f for f in t if f.log["confsusp/stage"][0] == 2]
+        assert len({f.particles.N for f in shear}) == 1
+        assert all(f.log["confsusp/insert_attempts"][0] == 0 for f in shear)
+        # spheres inserted during an interval have no mean velocity; the others do
+        f0, f1 = t[1], t[2]
+        new = ~np.isin(f1.log["particles/confsusp/tag"], f0.log["particles/confsusp/tag"])
+        assert new.any() and np.all(f1.particles.velocity[new] == 0)
+        assert np.all(np.abs(f1.particles.velocity[~new]).sum(axis=1) > 0)
+    r = s["reservoir"]
+    assert r["phi_reservoir"] == 0.3
+    eq = r["equilibrate"]
+    assert eq["frames_averaged"] == 2 and 0.1 < eq["phi_mean"]["mean"] < 0.3
+    assert 0 < eq["insert_acceptance"] < 0.05 and eq["insert_attempts"] > 0
+    assert "shear" not in r and "wall_force_top" in eq
+
+
+def test_exchange_during_shear(tmp_path):
+    p = _small()
+    p = dataclasses.replace(p, reservoir=dataclasses.replace(p.reservoir, during_shear=True))
+    s = run_protocol(p, str(tmp_path), progress=False)
+    assert s["reservoir"]["shear"]["insert_attempts"] > 0
