@@ -67,6 +67,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--bulk", action="store_true", help="no walls: a Lees-Edwards periodic box")
     p.add_argument("--explicit-wall", action="store_true",
                    help="forward-Euler wall force (needs a tiny dt at the seed's Pe)")  # fmt: skip
+    p.add_argument("--reservoir-phi", type=float, help="exchange spheres with a reservoir at "
+                   "this volume fraction (grand-canonical moves; Carnahan-Starling)")  # fmt: skip
+    p.add_argument("--exchange-every", type=int, nargs=2, metavar=("K", "M"), default=(10, 100),
+                   help="M insertion/deletion attempts every K steps (default 10 100)")  # fmt: skip
     p.add_argument("--restart", action="store_true", help="ignore a checkpoint; start afresh")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run)
@@ -75,6 +79,7 @@ def add_parser(subparsers) -> None:
 def protocol_from_args(args):
     """The :class:`BrownianProtocol` described by the parsed arguments."""
     from hoomd_confsusp.brownian.protocol import PRESETS
+    from hoomd_confsusp.brownian.reservoir import Reservoir
 
     changes = {}
     for _, field, _, _ in _FLAGS:
@@ -85,6 +90,9 @@ def protocol_from_args(args):
         changes["gap"] = None
     if args.explicit_wall:
         changes["implicit_wall"] = False
+    if args.reservoir_phi is not None:
+        k, m = args.exchange_every
+        changes["reservoir"] = Reservoir(phi=args.reservoir_phi, interval=k, attempts=m)
     return dataclasses.replace(PRESETS[args.preset], **changes)
 
 
@@ -113,6 +121,13 @@ def run(args) -> int:
             f"({sh['eta_star_hard_sphere_over_eta_f']:.4g} eta_f), "
             f"osmotic pressure = {sh['pressure_osmotic']['mean']:.4g} kT/a^3"
         )
+    res = summary.get("reservoir") or {}
+    for stage in ("compress", "equilibrate", "shear"):
+        if stage in res:
+            r = res[stage]
+            print(f"{stage}: <N> = {r['n_mean']['mean']:.1f}, <phi> = {r['phi_mean']['mean']:.4f} "
+                  f"(reservoir {res['phi_reservoir']:.4f}), insertions accepted "
+                  f"{r['insert_acceptance'] or 0:.2e}")  # fmt: skip
     for name in ("trajectory.gsd", "summary.json"):
         print(f"wrote {os.path.join(args.out, name)}")
     return 0 if summary["status"] == "complete" else 130

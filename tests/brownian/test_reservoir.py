@@ -26,6 +26,7 @@ from hoomd_confsusp.brownian import (
     run_protocol,
 )
 from hoomd_confsusp.brownian.reservoir import carnahan_starling
+from hoomd_confsusp.cli import main
 from hoomd_confsusp.contact import WallLJ
 from hoomd_confsusp.packing import box_for_volume_fraction, random_packing
 
@@ -323,3 +324,23 @@ def test_exchange_during_shear(tmp_path):
     p = dataclasses.replace(p, reservoir=dataclasses.replace(p.reservoir, during_shear=True))
     s = run_protocol(p, str(tmp_path), progress=False)
     assert s["reservoir"]["shear"]["insert_attempts"] > 0
+
+
+def test_cli_reservoir(tmp_path, capsys):
+    out = str(tmp_path / "cli")
+    rc = main(["brownian", "--out", out, "--n", "60", "--gap", "3", "--phi", "0.25",
+               "--phi-initial", "0.25", "--compression-time", "0", "--equilibration-time",
+               "0.1", "--equilibration-frames", "2", "--cycles", "1", "--steps-per-cycle",
+               "100", "--reservoir-phi", "0.3", "--exchange-every", "5", "50",
+               "--no-progress"])  # fmt: skip
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "equilibrate: <N> =" in text and "reservoir 0.3000" in text
+    doc = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert doc["protocol"]["reservoir"]["interval"] == 5
+    assert doc["protocol"]["reservoir"]["attempts"] == 50
+    assert main(["brownian", "--out", out, "--reservoir-phi", "0.6"]) == 2
+    assert "reservoir.phi" in capsys.readouterr().err
+    assert main(["brownian", "--out", out, "--reservoir-phi", "0.3", "--exchange-every", "5",
+                 "-1"]) == 2  # fmt: skip
+    assert "attempts" in capsys.readouterr().err
