@@ -318,7 +318,8 @@ inline PairForceTorque lubrication_force(const PairGeometry& g, const PairResist
 }
 
 // Fill the 6x6 blocks (row-major, rows F,T of the first index, columns v,w of the second)
-// of the pair resistance matrix times the viscosity: ii, ij, ji, jj.
+// of the pair resistance matrix times the viscosity: ii, ij, ji, jj. A null pointer skips
+// that block (the others are the same to the last bit).
 inline void pair_resistance_blocks(const PairGeometry& g, const PairBlocks& b, double viscosity,
                                    double* ii, double* ij, double* ji, double* jj) {
     const double n[3] = {g.n.x, g.n.y, g.n.z};
@@ -337,26 +338,33 @@ inline void pair_resistance_blocks(const PairGeometry& g, const PairBlocks& b, d
         for (int c = 0; c < 3; ++c) {
             const int k = 3 * r + c;
             const double A = mu * (b.squeeze * N[k] + b.shear * P[k]);
-            // translation-translation
-            ii[6 * r + c] = A;
-            ij[6 * r + c] = -A;
-            ji[6 * r + c] = -A;
-            jj[6 * r + c] = A;
-            // force from rotation (upper right) and torque from translation (lower left)
+            // translation-translation, force from rotation (upper right), torque from
+            // translation (lower left), rotation-rotation
             const double Xk = X[k], XTk = X[3 * c + r];
-            ii[6 * r + (c + 3)] = mu * b.b_i * Xk;
-            ij[6 * r + (c + 3)] = mu * b.b_j * Xk;
-            ji[6 * r + (c + 3)] = -mu * b.b_i * Xk;
-            jj[6 * r + (c + 3)] = -mu * b.b_j * Xk;
-            ii[6 * (r + 3) + c] = mu * b.b_i * XTk;
-            ij[6 * (r + 3) + c] = -mu * b.b_i * XTk;
-            ji[6 * (r + 3) + c] = mu * b.b_j * XTk;
-            jj[6 * (r + 3) + c] = -mu * b.b_j * XTk;
-            // rotation-rotation
-            ii[6 * (r + 3) + (c + 3)] = mu * b.c_ii * P[k];
-            ij[6 * (r + 3) + (c + 3)] = mu * b.c_ij * P[k];
-            ji[6 * (r + 3) + (c + 3)] = mu * b.c_ij * P[k];
-            jj[6 * (r + 3) + (c + 3)] = mu * b.c_jj * P[k];
+            if (ii) {
+                ii[6 * r + c] = A;
+                ii[6 * r + (c + 3)] = mu * b.b_i * Xk;
+                ii[6 * (r + 3) + c] = mu * b.b_i * XTk;
+                ii[6 * (r + 3) + (c + 3)] = mu * b.c_ii * P[k];
+            }
+            if (ij) {
+                ij[6 * r + c] = -A;
+                ij[6 * r + (c + 3)] = mu * b.b_j * Xk;
+                ij[6 * (r + 3) + c] = -mu * b.b_i * XTk;
+                ij[6 * (r + 3) + (c + 3)] = mu * b.c_ij * P[k];
+            }
+            if (ji) {
+                ji[6 * r + c] = -A;
+                ji[6 * r + (c + 3)] = -mu * b.b_i * Xk;
+                ji[6 * (r + 3) + c] = mu * b.b_j * XTk;
+                ji[6 * (r + 3) + (c + 3)] = mu * b.c_ij * P[k];
+            }
+            if (jj) {
+                jj[6 * r + c] = A;
+                jj[6 * r + (c + 3)] = -mu * b.b_j * Xk;
+                jj[6 * (r + 3) + c] = -mu * b.b_j * XTk;
+                jj[6 * (r + 3) + (c + 3)] = mu * b.c_jj * P[k];
+            }
         }
 }
 

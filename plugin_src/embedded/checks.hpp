@@ -2,6 +2,7 @@
 // argument checks (the Python layer gives the named, user-facing messages).
 #pragma once
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
@@ -29,6 +30,16 @@ nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& v, std::initializer_list<siz
     auto* heap = new std::vector<T>(std::move(v));
     nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
     return nb::ndarray<nb::numpy, T>(heap->data(), shape, owner);
+}
+
+// Threads of the compiled loops, set from Python (hoomd_confsusp.set_num_threads); the
+// bindings pass it to the core's loops, whose results do not depend on it.
+inline std::atomic<int>& thread_setting() {
+    static std::atomic<int> threads{1};
+    return threads;
+}
+inline int num_threads() {
+    return thread_setting().load();
 }
 
 inline void check_shape_n3(std::size_t rows, std::size_t cols, std::size_t n, const char* name) {

@@ -73,63 +73,68 @@ inline Box box_at(const VerletSystem& s, double t) {
     return b;
 }
 
-// Total force and torque on every sphere for velocities (vel, omg) at time t. `table`
-// (species constants of the suspension radii, or null) selects the fast pair kernel.
-inline void verlet_forces(const VerletSystem& s, const double* vel, const double* omg, double t,
-                          double t0, double* force, double* torque,
-                          const PairTypeTable* table = nullptr) {
-    std::fill(force, force + 3 * s.n, 0.0);
-    std::fill(torque, torque + 3 * s.n, 0.0);
-    const Box box = box_at(s, t);
-    CoefficientCache cache;
-    if (table && table->usable()) {
-        FastPairResult res;
-        for (std::size_t k = 0; k < s.n_ss; ++k) {
-            const std::size_t i = s.ss_i[k], j = s.ss_j[k];
-            Vec3 r_ij = load(s.pos, i) - load(s.pos, j);
-            const int crossings = box.minimum_image(r_ij);
-            Vec3 v_j = load(vel, j);
-            v_j.x += static_cast<double>(crossings) * box.velocity_jump;
-            const PairTypeConstants& c = table->get(i, j);
-            if (s.lubricate)
-                fast_pair<true>(r_ij, c, load(vel, i), v_j, load(omg, i), load(omg, j), s.lub,
-                                s.con, res);
-            else
-                fast_pair<false>(r_ij, c, load(vel, i), v_j, load(omg, i), load(omg, j), s.lub,
-                                 s.con, res);
-            if (res.lubricated) {
-                // the core's f = hydro + contact (contact is zero outside contact)
-                const Vec3 f = res.in_contact ? res.force_hydro_i + res.force_contact_i
-                                              : res.force_hydro_i + Vec3{};
-                add_to(force, i, f);
-                add_to(force, j, -f);
-                add_to(torque, i, res.torque_i);
-                add_to(torque, j, res.torque_j);
-            } else if (res.in_contact) {
-                const Vec3 f = Vec3{} + res.force_contact_i;
-                add_to(force, i, f);
-                add_to(force, j, -f);
-            }
+// What one pair adds in verlet_forces: f to the first sphere and -f to the second (a wall
+// particle is not integrated), t_i and t_j to their torques; has_force / has_torque say
+// whether it adds anything (the fast kernel's pairs beyond reach add nothing).
+struct VerletTerm {
+    bool has_force = false, has_torque = false;
+    Vec3 f, t_i, t_j;
+};
+
+// The term of a sphere pair from its result, with the arithmetic of the core's
+// f = hydro + contact (contact and hydro are zero where their flags are not set).
+template <bool kFast> inline void verlet_term(const FastPairResult& res, VerletTerm& out) {
+    if constexpr (kFast) {
+        out.has_force = res.lubricated || res.in_contact;
+        out.has_torque = res.lubricated;
+        if (res.lubricated) {
+            out.f = res.in_contact ? res.force_hydro_i + res.force_contact_i
+                                   : res.force_hydro_i + Vec3{};
+            out.t_i = res.torque_i;
+            out.t_j = res.torque_j;
+        } else if (res.in_contact) {
+            out.f = Vec3{} + res.force_contact_i;
         }
     } else {
-        for (std::size_t k = 0; k < s.n_ss; ++k) {
-            const std::size_t i = s.ss_i[k], j = s.ss_j[k];
-            Vec3 r_ij = load(s.pos, i) - load(s.pos, j);
-            const int crossings = box.minimum_image(r_ij);
-            Vec3 v_j = load(vel, j);
-            v_j.x += static_cast<double>(crossings) * box.velocity_jump;
-            const PairResult res =
-                pair_interaction(r_ij, s.radius[i], s.radius[j], load(vel, i), v_j,
-                                 load(omg, i), load(omg, j), s.lub, s.con, s.lubricate, &cache);
-            const Vec3 f = res.force_hydro_i + res.force_contact_i;
-            add_to(force, i, f);
-            add_to(force, j, -f);
-            add_to(torque, i, res.torque_i);
-            add_to(torque, j, res.torque_j);
-        }
+        // the core's result: every field is set (zero outside its flag)
+        out.has_force = out.has_torque = true;
+        out.f = res.force_hydro_i + res.force_contact_i;
+        out.t_i = res.torque_i;
+        out.t_j = res.torque_j;
     }
+}
+
+// Adds a term to the spheres among i and j (j < 0: a wall particle) that `owns` accepts.
+template <class Owns>
+inline void add_verlet_term(const VerletTerm& term, std::size_t i, long j, double* force,
+                            double* torque, const Owns& owns) {
+    if (term.has_force) {
+        if (owns(i))
+            add_to(force, i, term.f);
+        if (j >= 0 && owns(static_cast<std::size_t>(j)))
+            add_to(force, static_cast<std::size_t>(j), -term.f);
+    }
+    if (term.has_torque) {
+        if (owns(i))
+            add_to(torque, i, term.t_i);
+        if (j >= 0 && owns(static_cast<std::size_t>(j)))
+            add_to(torque, static_cast<std::size_t>(j), term.t_j);
+    }
+}
+
+// Total force and torque on every sphere for velocities (vel, omg) at time t. `table`
+// (species constants of the suspension radii, or null) selects the fast pair kernel.
+// threads: at most this many threads; the result does not depend on it (the pairs' terms
+// in blocks on any thread, then each sphere's sums by one task in the serial order: its
+// sphere pairs, its wall pairs, then its drag).
+inline void verlet_forces(const VerletSystem& s, const double* vel, const double* omg, double t,
+                          double t0, double* force, double* torque,
+                          const PairTypeTable* table = nullptr, int threads = 1) {
+    const Box box = box_at(s, t);
     const WallState w = walls_at(s, t), w0 = walls_at(s, t0);
-    for (std::size_t k = 0; k < s.n_sp; ++k) {
+    const double rate = s.protocol.rate(t);
+    // the term of wall pair k (sphere sp_i[k] and wall particle sp_k[k])
+    auto wall_term = [&](std::size_t k, CoefficientCache& cache, VerletTerm& out) {
         const std::size_t i = s.sp_i[k], p = s.sp_k[k];
         const int side = s.partner_side[p];
         Vec3 xp = load(s.partner_pos0, p);
@@ -140,12 +145,12 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         const PairResult res =
             pair_interaction(r_ip, s.radius[i], s.partner_radius[p], load(vel, i), vp,
                              load(omg, i), Vec3{}, s.wall_lub, s.con, s.lubricate_walls, &cache);
-        add_to(force, i, res.force_hydro_i + res.force_contact_i);
-        add_to(torque, i, res.torque_i);
-    }
+        out.has_force = out.has_torque = true;
+        out.f = res.force_hydro_i + res.force_contact_i;
+        out.t_i = res.torque_i;
+    };
     // isolated-sphere drag relative to the imposed flow
-    const double rate = s.protocol.rate(t);
-    for (std::size_t i = 0; i < s.n; ++i) {
+    auto drag = [&](std::size_t i) {
         const double y = s.pos[3 * i + 1];
         const double u_inf =
             s.bulk ? rate * y : w.vel[0] + (y - s.y0) / (s.y1 - s.y0) * (w.vel[1] - w.vel[0]);
@@ -155,11 +160,66 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         torque[3 * i] -= s.drag_r[i] * omg[3 * i];
         torque[3 * i + 1] -= s.drag_r[i] * omg[3 * i + 1];
         torque[3 * i + 2] -= s.drag_r[i] * (omg[3 * i + 2] + 0.5 * rate);
-    }
+    };
+    const PairInputs in{s.pos, vel, omg, s.radius, &box, s.ss_i, s.ss_j, &s.lub, &s.con, table};
+    const std::size_t n_terms = s.n_ss + s.n_sp;
+    with_pair_eval(in, table && table->usable(), s.lubricate, [&](auto eval) {
+        constexpr bool kFast = decltype(eval)::fast;
+        if (parallel_blocks(n_terms, threads, kPairGrain) == 1) {
+            std::fill(force, force + 3 * s.n, 0.0);
+            std::fill(torque, torque + 3 * s.n, 0.0);
+            FastPairResult res;
+            Vec3 r_ij;
+            VerletTerm term;
+            for (std::size_t k = 0; k < s.n_ss; ++k) {
+                eval(k, res, r_ij);
+                verlet_term<kFast>(res, term);
+                add_verlet_term(term, s.ss_i[k], s.ss_j[k], force, torque, AllParticles{});
+            }
+            for (std::size_t k = 0; k < s.n_sp; ++k) {
+                wall_term(k, eval.cache, term);
+                add_verlet_term(term, s.sp_i[k], -1, force, torque, AllParticles{});
+            }
+            for (std::size_t i = 0; i < s.n; ++i)
+                drag(i);
+            return;
+        }
+        std::vector<VerletTerm>& terms = thread_scratch<VerletTerm>(n_terms);
+        parallel_for(n_terms, threads, kPairGrain, [&](std::size_t begin, std::size_t end) {
+            auto local = eval;
+            FastPairResult res;
+            Vec3 r_ij;
+            for (std::size_t k = begin; k < end; ++k) {
+                if (k < s.n_ss) {
+                    local(k, res, r_ij);
+                    verlet_term<kFast>(res, terms[k]);
+                } else {
+                    wall_term(k - s.n_ss, local.cache, terms[k]);
+                }
+            }
+        });
+        const std::size_t parts = static_cast<std::size_t>(threads);
+        parallel_tasks(parts, threads, [&](std::size_t part) {
+            const ParticleRange own{part_begin(s.n, parts, part), part_begin(s.n, parts, part + 1)};
+            std::fill(force + 3 * own.lo, force + 3 * own.hi, 0.0);
+            std::fill(torque + 3 * own.lo, torque + 3 * own.hi, 0.0);
+            scatter_pairs(part, parts, s.n, s.ss_i, s.ss_j, s.n_ss,
+                          [&](std::size_t k, const ParticleRange& range) {
+                              add_verlet_term(terms[k], s.ss_i[k], s.ss_j[k], force, torque, range);
+                          });
+            for (std::size_t k = 0; k < s.n_sp; ++k)
+                if (own(s.sp_i[k]))
+                    add_verlet_term(terms[s.n_ss + k], s.sp_i[k], -1, force, torque, own);
+            for (std::size_t i = own.lo; i < own.hi; ++i)
+                drag(i);
+        });
+    });
 }
 
 // Up to n_steps steps of size dt from time t0; returns the number of steps taken.
-inline long verlet_run(VerletSystem& s, double t0, double dt, long n_steps, double skin) {
+// threads: for the force loop (the result does not depend on it).
+inline long verlet_run(VerletSystem& s, double t0, double dt, long n_steps, double skin,
+                       int threads = 1) {
     std::vector<double> v_half(3 * s.n), w_half(3 * s.n), moved(3 * s.n, 0.0);
     const Box box0 = box_at(s, t0);
     const WallState wall0 = walls_at(s, t0);
@@ -194,7 +254,7 @@ inline long verlet_run(VerletSystem& s, double t0, double dt, long n_steps, doub
                 }
             }
         }
-        verlet_forces(s, v_half.data(), w_half.data(), t, t0, s.force, s.torque, &table);
+        verlet_forces(s, v_half.data(), w_half.data(), t, t0, s.force, s.torque, &table, threads);
         for (std::size_t i = 0; i < s.n; ++i)
             for (int d = 0; d < 3; ++d) {
                 const std::size_t q = 3 * i + d;

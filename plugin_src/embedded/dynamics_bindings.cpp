@@ -84,7 +84,7 @@ void register_dynamics(nb::module_& m) {
             long steps;
             {
                 nb::gil_scoped_release release;
-                steps = verlet_run(s, t0, dt, n_steps, skin);
+                steps = verlet_run(s, t0, dt, n_steps, skin, confsusp::bindings::num_threads());
             }
             return steps;
         },

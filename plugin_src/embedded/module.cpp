@@ -14,12 +14,13 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
+#include "checks.hpp"
 #include "core/contact.hpp"
 #include "core/lubrication.hpp"
 #include "core/pair_physics.hpp"
+#include "core/parallel.hpp"
 #include "core/two_sphere.hpp"
 #include "core/wall.hpp"
-#include "checks.hpp"
 #include "forces.hpp"
 #include "neighbor.hpp"
 
@@ -42,6 +43,19 @@ void check_pairs(const Index1& pi, const Index1& pj, std::size_t n) {
         if (pi.data()[k] < 0 || pj.data()[k] < 0 || static_cast<std::size_t>(pi.data()[k]) >= n ||
             static_cast<std::size_t>(pj.data()[k]) >= n)
             throw std::invalid_argument("pairs: index out of range");
+}
+
+// Each mobile particle has a row block of its own: entries -1 (prescribed) or distinct
+// values in [0, n).
+void check_mobile_index(const Index1& index) {
+    const std::size_t n = index.shape(0);
+    std::vector<char> used(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+        const int32_t b = index.data()[k];
+        if (b < -1 || b >= static_cast<int32_t>(n) || (b >= 0 && used[b]++))
+            throw std::invalid_argument("mobile_index: entries must be -1 or distinct row blocks "
+                                        "in [0, n)");
+    }
 }
 
 LubricationParams make_lub(double viscosity, double h_min, double h_max, int gap_scale, int form,
@@ -145,7 +159,7 @@ NB_MODULE(_core, m) {
               PairList pl;
               {
                   nb::gil_scoped_release release;
-                  pl = build_pairs(pos.data(), radii.data(), n, box, p);
+                  pl = build_pairs(pos.data(), radii.data(), n, box, p, num_threads());
               }
               const size_t np = pl.i.size();
               return std::make_tuple(to_numpy(std::move(pl.i), {np}),
@@ -174,7 +188,8 @@ NB_MODULE(_core, m) {
                   nb::gil_scoped_release release;
                   t = compute_pair_forces(pos.data(), vel.data(), omega.data(), radii.data(), box,
                                           pi.data(), pj.data(), pi.shape(0), lub, con,
-                                          with_lubrication, fh.data(), fc.data(), tq.data(), n);
+                                          with_lubrication, fh.data(), fc.data(), tq.data(), n,
+                                          num_threads());
               }
               std::vector<double> wh(t.virial_hydro.m, t.virial_hydro.m + 9);
               std::vector<double> wc(t.virial_contact.m, t.virial_contact.m + 9);
@@ -204,13 +219,15 @@ NB_MODULE(_core, m) {
               check_pairs(pi, pj, n);
               if (mobile_index.shape(0) != n)
                   throw std::invalid_argument("mobile_index: expected one entry per particle");
+              check_mobile_index(mobile_index);
               const Box box = make_box(kind, Lx, Ly, Lz, x_offset, 0.0);
               const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
               CSRMatrix mat;
               {
                   nb::gil_scoped_release release;
                   mat = assemble_resistance(pos.data(), radii.data(), box, pi.data(), pj.data(),
-                                            pi.shape(0), lub, mobile_index.data(), n, self_drag);
+                                            pi.shape(0), lub, mobile_index.data(), n, self_drag,
+                                            num_threads());
               }
               const size_t nnz = mat.data.size(), np1 = mat.indptr.size();
               return std::make_tuple(static_cast<int64_t>(mat.n),
@@ -221,4 +238,17 @@ NB_MODULE(_core, m) {
           "positions"_a, "radii"_a, "kind"_a, "Lx"_a, "Ly"_a, "Lz"_a, "x_offset"_a, "pair_i"_a,
           "pair_j"_a, "viscosity"_a, "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a, "mobile_index"_a,
           "self_drag"_a);
+
+    m.def(
+        "set_num_threads",
+        [](int n) {
+            if (n < 1)
+                throw std::invalid_argument("threads: must be at least 1");
+            thread_setting().store(n);
+        },
+        "n"_a, "Threads of the compiled loops (use hoomd_confsusp.set_num_threads).");
+    m.def("get_num_threads", [] { return num_threads(); });
+    m.def(
+        "reset_thread_pool", [] { reset_default_thread_pool(); },
+        "Start a fresh worker pool (the child of a fork has none of its parent's threads).");
 }

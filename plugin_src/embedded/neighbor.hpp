@@ -19,6 +19,7 @@
 
 #include "box.hpp"
 #include "core/lubrication.hpp"
+#include "core/parallel.hpp"
 
 namespace confsusp {
 
@@ -70,8 +71,12 @@ struct PairList {
     std::vector<int32_t> i, j;
 };
 
+// Particles per block below which the pair search stays on the calling thread.
+constexpr std::size_t kNeighborGrain = 512;
+
+// threads: at most this many threads; the list (its order too) does not depend on it.
 inline PairList build_pairs(const double* pos, const double* radius, std::size_t n, const Box& box,
-                            const NeighborParams& p) {
+                            const NeighborParams& p, int threads = 1) {
     PairList out;
     if (n == 0)
         return out;
@@ -185,29 +190,26 @@ inline PairList build_pairs(const double* pos, const double* radius, std::size_t
                                        static_cast<int32_t>(k), by_species ? species[k] : -1};
     }
 
-    // Output buffers, grown ahead of each cell pair so that a candidate is written
-    // unconditionally and kept by advancing the count (no unpredictable branch).
-    std::size_t count = 0;
-    out.i.resize(4 * n + 64);
-    out.j.resize(4 * n + 64);
     // Test every particle of cell c against the sorted particles [b_begin, b_end) (one or
     // more consecutive cells of one row) seen at image (ix, iy, iz); `same` marks a range
     // that starts with c itself at the zero image, where each pair in c is met twice.
     // kOne: a single species, whose squared cut-off rc2_one is used for every candidate.
+    // The pairs go to `buf`, grown ahead of each cell pair so that a candidate is written
+    // unconditionally and kept by advancing `count` (no unpredictable branch).
     const bool one_species = by_species && n_species == 1;
     const double rc2_one = by_species ? rc2_table[0] : 0.0;
-    auto scan = [&](auto one, long c, int32_t b_begin, int32_t b_end, double ix, double iy,
-                    double iz, bool same) {
+    auto scan = [&](auto one, PairList& buf, std::size_t& count, long c, int32_t b_begin,
+                    int32_t b_end, double ix, double iy, double iz, bool same) {
         constexpr bool kOne = decltype(one)::value;
         const std::size_t na = static_cast<std::size_t>(start[c + 1] - start[c]);
         const std::size_t nb = static_cast<std::size_t>(b_end - b_begin);
-        if (count + na * nb > out.i.size()) {
-            const std::size_t grow = std::max(2 * out.i.size(), count + na * nb);
-            out.i.resize(grow);
-            out.j.resize(grow);
+        if (count + na * nb > buf.i.size()) {
+            const std::size_t grow = std::max(2 * buf.i.size(), count + na * nb);
+            buf.i.resize(grow);
+            buf.j.resize(grow);
         }
-        int32_t* oi = out.i.data();
-        int32_t* oj = out.j.data();
+        int32_t* oi = buf.i.data();
+        int32_t* oj = buf.j.data();
         for (int32_t sa = start[c]; sa < start[c + 1]; ++sa) {
             const Sorted& A = sorted[sa];
             const double* rc2_row =
@@ -226,64 +228,101 @@ inline PairList build_pairs(const double* pos, const double* radius, std::size_t
             }
         }
     };
-    // Half stencil: from each cell, its own cell, the next cell in x, the next row in z,
-    // and the whole next layer in y (there the x range follows the Lees-Edwards offset),
-    // so that every pair of cells (and image) is visited exactly once.
-    for (long cy = 0; cy < ncell[1]; ++cy)
-        for (long cz = 0; cz < ncell[2]; ++cz)
-            for (long cx = 0; cx < ncell[0]; ++cx) {
-                const long c = (cy * ncell[2] + cz) * ncell[0] + cx;
-                if (start[c] == start[c + 1])
+    // The pairs of the cells [c_begin, c_end), in the order of the cells. Half stencil: from
+    // each cell, its own cell, the next cell in x, the next row in z, and the whole next
+    // layer in y (there the x range follows the Lees-Edwards offset), so that every pair of
+    // cells (and image) is visited exactly once.
+    auto scan_cells = [&](long c_begin, long c_end, PairList& buf, std::size_t& count) {
+        for (long c = c_begin; c < c_end; ++c) {
+            if (start[c] == start[c + 1])
+                continue;
+            const long cx = c % ncell[0], cz = (c / ncell[0]) % ncell[2];
+            const long cy = c / (ncell[0] * ncell[2]);
+            for (long dy = 0; dy <= 1; ++dy) {
+                const long ky = cy + dy;
+                long wrap_y = 0, ny = ky;
+                if (box.periodic_y()) {
+                    wrap_y = floor_div(ky, ncell[1]);
+                    ny = ky - wrap_y * ncell[1];
+                } else if (ky >= ncell[1]) {
                     continue;
-                for (long dy = 0; dy <= 1; ++dy) {
-                    const long ky = cy + dy;
-                    long wrap_y = 0, ny = ky;
-                    if (box.periodic_y()) {
-                        wrap_y = floor_div(ky, ncell[1]);
-                        ny = ky - wrap_y * ncell[1];
-                    } else if (ky >= ncell[1]) {
-                        continue;
-                    }
-                    const double shift_x = static_cast<double>(wrap_y) * box.x_offset;
-                    const double iy = static_cast<double>(wrap_y) * box.L[1];
-                    long xlo = cx - 1, xhi = cx + 1;
-                    if (dy == 1) {
-                        // cells of the next layer that overlap this one, offset undone
-                        const double cell_lo = origin[0] + static_cast<double>(cx) * width[0];
-                        xlo = static_cast<long>(
-                            std::floor((cell_lo - shift_x - r_cut - origin[0]) / width[0]));
-                        xhi = static_cast<long>(std::floor(
-                            (cell_lo + width[0] - shift_x + r_cut - origin[0]) / width[0]));
-                    }
-                    for (long kz = (dy == 1 ? cz - 1 : cz); kz <= cz + 1; ++kz) {
-                        const long wrap_z = floor_div(kz, ncell[2]);
-                        const long nz = kz - wrap_z * ncell[2];
-                        const double iz = static_cast<double>(wrap_z) * box.L[2];
-                        const long x_first = (dy == 0 && kz == cz) ? cx : xlo;
-                        const long row = (ny * ncell[2] + nz) * ncell[0];
-                        // consecutive cells of the row at the same x image are contiguous
-                        // in sorted order: one scan per such run of cells
-                        for (long kx = x_first; kx <= xhi;) {
-                            const long wrap_x = floor_div(kx, ncell[0]);
-                            const long kx_last = std::min(xhi, (wrap_x + 1) * ncell[0] - 1);
-                            const int32_t b_begin = start[row + kx - wrap_x * ncell[0]];
-                            const int32_t b_end = start[row + kx_last - wrap_x * ncell[0] + 1];
-                            const bool same = dy == 0 && kz == cz && kx == cx;
-                            if (b_begin != b_end) {
-                                const double ix =
-                                    shift_x + static_cast<double>(wrap_x) * box.L[0];
-                                if (one_species)
-                                    scan(std::true_type{}, c, b_begin, b_end, ix, iy, iz, same);
-                                else
-                                    scan(std::false_type{}, c, b_begin, b_end, ix, iy, iz, same);
-                            }
-                            kx = kx_last + 1;
+                }
+                const double shift_x = static_cast<double>(wrap_y) * box.x_offset;
+                const double iy = static_cast<double>(wrap_y) * box.L[1];
+                long xlo = cx - 1, xhi = cx + 1;
+                if (dy == 1) {
+                    // cells of the next layer that overlap this one, offset undone
+                    const double cell_lo = origin[0] + static_cast<double>(cx) * width[0];
+                    xlo = static_cast<long>(
+                        std::floor((cell_lo - shift_x - r_cut - origin[0]) / width[0]));
+                    xhi = static_cast<long>(
+                        std::floor((cell_lo + width[0] - shift_x + r_cut - origin[0]) / width[0]));
+                }
+                for (long kz = (dy == 1 ? cz - 1 : cz); kz <= cz + 1; ++kz) {
+                    const long wrap_z = floor_div(kz, ncell[2]);
+                    const long nz = kz - wrap_z * ncell[2];
+                    const double iz = static_cast<double>(wrap_z) * box.L[2];
+                    const long x_first = (dy == 0 && kz == cz) ? cx : xlo;
+                    const long row = (ny * ncell[2] + nz) * ncell[0];
+                    // consecutive cells of the row at the same x image are contiguous
+                    // in sorted order: one scan per such run of cells
+                    for (long kx = x_first; kx <= xhi;) {
+                        const long wrap_x = floor_div(kx, ncell[0]);
+                        const long kx_last = std::min(xhi, (wrap_x + 1) * ncell[0] - 1);
+                        const int32_t b_begin = start[row + kx - wrap_x * ncell[0]];
+                        const int32_t b_end = start[row + kx_last - wrap_x * ncell[0] + 1];
+                        const bool same = dy == 0 && kz == cz && kx == cx;
+                        if (b_begin != b_end) {
+                            const double ix = shift_x + static_cast<double>(wrap_x) * box.L[0];
+                            if (one_species)
+                                scan(std::true_type{}, buf, count, c, b_begin, b_end, ix, iy, iz,
+                                     same);
+                            else
+                                scan(std::false_type{}, buf, count, c, b_begin, b_end, ix, iy, iz,
+                                     same);
                         }
+                        kx = kx_last + 1;
                     }
                 }
             }
+        }
+    };
+    // Threads: contiguous ranges of cells holding near-equal numbers of particles, each
+    // with its own buffer, joined in the order of the cells (the serial order).
+    const std::size_t blocks = parallel_blocks(n, threads, kNeighborGrain);
+    std::size_t count = 0;
+    if (blocks == 1) {
+        out.i.resize(4 * n + 64);
+        out.j.resize(4 * n + 64);
+        scan_cells(0, total, out, count);
+        out.i.resize(count);
+        out.j.resize(count);
+        return out;
+    }
+    std::vector<long> first_cell(blocks + 1, total);
+    for (std::size_t b = 0; b < blocks; ++b)
+        first_cell[b] = std::lower_bound(start.begin(), start.begin() + total,
+                                         static_cast<int32_t>(part_begin(n, blocks, b))) -
+                        start.begin();
+    std::vector<PairList> parts(blocks);
+    std::vector<std::size_t> counts(blocks, 0);
+    parallel_tasks(blocks, threads, [&](std::size_t b) {
+        const std::size_t share =
+            static_cast<std::size_t>(start[first_cell[b + 1]] - start[first_cell[b]]);
+        parts[b].i.resize(4 * share + 64);
+        parts[b].j.resize(4 * share + 64);
+        scan_cells(first_cell[b], first_cell[b + 1], parts[b], counts[b]);
+    });
+    for (std::size_t b = 0; b < blocks; ++b)
+        count += counts[b];
     out.i.resize(count);
     out.j.resize(count);
+    std::size_t at = 0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+        std::copy(parts[b].i.begin(), parts[b].i.begin() + counts[b], out.i.begin() + at);
+        std::copy(parts[b].j.begin(), parts[b].j.begin() + counts[b], out.j.begin() + at);
+        at += counts[b];
+    }
     return out;
 }
 
