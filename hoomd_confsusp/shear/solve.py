@@ -8,7 +8,9 @@ integrator's step (``_solve``) and, exactly and split by cause, for a stress sam
 Solvers: :func:`solve_spd` solves one right-hand side with the integrator's solver
 (CHOLMOD through cholespy; conjugate gradients preconditioned by the factor of an
 earlier step's matrix, :class:`ReusedCholesky`, or by the 6x6 diagonal blocks);
-:func:`solve_spd_many` several right-hand sides with one factorisation.
+:func:`solve_spd_many` several right-hand sides with one factorisation. The conjugate
+gradients' products with the matrix and with the block-Jacobi preconditioner run in the
+compiled module, on threads (:mod:`hoomd_confsusp.threads`).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from hoomd_confsusp import _core
 from hoomd_confsusp.forces import resistance_matrix
 from hoomd_confsusp.shear.forces import Evaluation
 
@@ -239,8 +242,9 @@ class ReusedCholesky:
             def counted(_):
                 count[0] += 1
 
-            x, info = scipy.sparse.linalg.cg(A, b, x0=x0, rtol=rtol, maxiter=self.max_iterations,
-                                             M=M, callback=counted)  # fmt: skip
+            x, info = scipy.sparse.linalg.cg(_operator(A), b, x0=x0, rtol=rtol,
+                                             maxiter=self.max_iterations, M=M,
+                                             callback=counted)  # fmt: skip
             self.iterations += count[0]
             if info == 0 and np.all(np.isfinite(x)):
                 return x
@@ -284,7 +288,7 @@ def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=
     """
     if _uses_cg(A, integrator):
         M = _block_jacobi(A, n)
-        x, info = scipy.sparse.linalg.cg(A, b, x0=x0, rtol=integrator.tolerance,
+        x, info = scipy.sparse.linalg.cg(_operator(A), b, x0=x0, rtol=integrator.tolerance,
                                          maxiter=5000, M=M)  # fmt: skip
         if info == 0:
             return x
@@ -293,15 +297,56 @@ def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=
     return _direct_solve(_cholesky(A), b)
 
 
+def _int32_csr(A) -> scipy.sparse.csr_matrix | None:
+    """A as a CSR matrix with int32 indices (what the compiled products take), or None."""
+    A = A.tocsr()
+    if A.nnz >= 2**31 - 1:
+        return None
+    if A.indptr.dtype != np.int32 or A.indices.dtype != np.int32:
+        A = scipy.sparse.csr_matrix((A.data, A.indices.astype(np.int32),
+                                     A.indptr.astype(np.int32)), shape=A.shape)  # fmt: skip
+    return A
+
+
+def _vector(x) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+
+
+def _operator(A: scipy.sparse.csr_matrix) -> scipy.sparse.linalg.LinearOperator:
+    """A as an operator whose products run in the compiled module, on threads.
+
+    Each row is summed in storage order, as scipy's own product does (the same numbers).
+    """
+    B = _int32_csr(A)
+    if B is None:
+        return scipy.sparse.linalg.aslinearoperator(A)
+    indptr, indices, data = B.indptr, B.indices, np.ascontiguousarray(B.data, dtype=np.float64)
+
+    def matvec(x):
+        return _core.csr_matvec(indptr, indices, data, _vector(x))
+
+    return scipy.sparse.linalg.LinearOperator(A.shape, matvec=matvec, rmatvec=matvec,
+                                              dtype=float)  # fmt: skip
+
+
 def _block_jacobi(A: scipy.sparse.csr_matrix, n: int) -> scipy.sparse.linalg.LinearOperator:
-    """Inverse of the 6x6 diagonal blocks of A as a preconditioner."""
-    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-    keep = (rows // 6) == (A.indices // 6)
-    blocks = np.zeros((n, 6, 6))
-    blocks[rows[keep] // 6, rows[keep] % 6, A.indices[keep] % 6] = A.data[keep]
-    inv = np.linalg.inv(blocks)
+    """Inverse of the 6x6 diagonal blocks of A (6n x 6n) as a preconditioner.
+
+    The inverses and their products run in the compiled module, on threads.
+
+    Raises:
+        numpy.linalg.LinAlgError: if a diagonal block is singular.
+    """
+    B = _int32_csr(A)
+    if B is None or A.shape[0] != 6 * n:
+        raise ValueError(f"block-Jacobi: expected a 6n x 6n matrix (n = {n}), got {A.shape}")
+    data = np.ascontiguousarray(B.data, dtype=np.float64)
+    try:
+        inv = _core.block_jacobi_inverse(B.indptr, B.indices, data)
+    except ValueError as err:
+        raise np.linalg.LinAlgError(str(err)) from None
 
     def apply(x):
-        return np.einsum("kij,kj->ki", inv, x.reshape(n, 6)).ravel()
+        return _core.block_jacobi_apply(inv, _vector(x))
 
     return scipy.sparse.linalg.LinearOperator(A.shape, matvec=apply, dtype=float)

@@ -22,6 +22,7 @@
 #include "core/two_sphere.hpp"
 #include "core/wall.hpp"
 #include "forces.hpp"
+#include "linalg.hpp"
 #include "neighbor.hpp"
 
 namespace nb = nanobind;
@@ -56,6 +57,20 @@ void check_mobile_index(const Index1& index) {
             throw std::invalid_argument("mobile_index: entries must be -1 or distinct row blocks "
                                         "in [0, n)");
     }
+}
+
+// The row pointers of a square CSR matrix of n rows, checked so that every row's entries
+// lie within data (the column indices are checked where they are used).
+void check_csr(const Index1& indptr, const Index1& indices, const Array1& data, std::size_t n) {
+    if (indptr.shape(0) != n + 1 || indices.shape(0) != data.shape(0))
+        throw std::invalid_argument("csr: indptr must have n + 1 entries and indices as many as "
+                                    "data");
+    const int32_t* p = indptr.data();
+    if (p[0] != 0 || static_cast<std::size_t>(p[n]) != indices.shape(0))
+        throw std::invalid_argument("csr: indptr must run from 0 to the number of entries");
+    for (std::size_t r = 0; r < n; ++r)
+        if (p[r + 1] < p[r])
+            throw std::invalid_argument("csr: indptr must not decrease");
 }
 
 LubricationParams make_lub(double viscosity, double h_min, double h_max, int gap_scale, int form,
@@ -251,4 +266,58 @@ NB_MODULE(_core, m) {
     m.def(
         "reset_thread_pool", [] { reset_default_thread_pool(); },
         "Start a fresh worker pool (the child of a fork has none of its parent's threads).");
+
+    m.def(
+        "csr_matvec",
+        [](Index1 indptr, Index1 indices, Array1 data, Array1 x) {
+            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
+            check_csr(indptr, indices, data, n);
+            if (x.shape(0) != n)
+                throw std::invalid_argument("x: expected one entry per row");
+            std::vector<double> y(n);
+            bool ok = true;
+            {
+                nb::gil_scoped_release release;
+                ok = csr_matvec(n, indptr.data(), indices.data(), data.data(), x.data(), y.data(),
+                                num_threads());
+            }
+            if (!ok)
+                throw std::invalid_argument("csr: column index out of range");
+            return to_numpy(std::move(y), {n});
+        },
+        "indptr"_a, "indices"_a, "data"_a, "x"_a,
+        "y = A x for a square CSR matrix (int32 indices), on threads.");
+
+    m.def(
+        "block_jacobi_inverse",
+        [](Index1 indptr, Index1 indices, Array1 data) {
+            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
+            check_csr(indptr, indices, data, n);
+            if (n % 6 != 0)
+                throw std::invalid_argument("block_jacobi_inverse: rows must come in blocks of 6");
+            std::vector<double> inv;
+            {
+                nb::gil_scoped_release release;
+                inv = block_jacobi_inverse(n / 6, indptr.data(), indices.data(), data.data(),
+                                           num_threads());
+            }
+            return to_numpy(std::move(inv), {n / 6, 6, 6});
+        },
+        "indptr"_a, "indices"_a, "data"_a,
+        "Inverses (n/6, 6, 6) of the 6x6 diagonal blocks of a CSR matrix, on threads.");
+
+    m.def(
+        "block_jacobi_apply",
+        [](nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu> inv, Array1 x) {
+            const std::size_t nb_ = inv.shape(0);
+            if (inv.shape(1) != 6 || inv.shape(2) != 6 || x.shape(0) != 6 * nb_)
+                throw std::invalid_argument("block_jacobi_apply: expected (n, 6, 6) and 6 n");
+            std::vector<double> y(6 * nb_);
+            {
+                nb::gil_scoped_release release;
+                block_jacobi_apply(nb_, inv.data(), x.data(), y.data(), num_threads());
+            }
+            return to_numpy(std::move(y), {6 * nb_});
+        },
+        "inv"_a, "x"_a, "y_b = inv_b x_b for each block of six entries, on threads.");
 }

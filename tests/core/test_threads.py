@@ -6,6 +6,7 @@ loop (plugin_src/core/parallel.hpp), so 1, 2 and 3 threads give the same bits.
 
 import numpy as np
 import pytest
+import scipy.sparse
 
 import hoomd_confsusp
 from hoomd_confsusp import _core, threads
@@ -13,6 +14,7 @@ from hoomd_confsusp.box import Box
 from hoomd_confsusp.forces import compute_forces, resistance_matrix
 from hoomd_confsusp.lubrication import LubricationModel
 from hoomd_confsusp.neighbors import neighbor_pairs
+from hoomd_confsusp.shear.solve import _block_jacobi, _operator
 
 COUNTS = (1, 2, 3)
 
@@ -105,7 +107,37 @@ def test_matrix_assembly_sums_a_pair_met_twice():
     assert twice.nnz == once.nnz  # duplicates merged, not stored twice
 
 
-def test_bad_input_is_refused():
+def test_conjugate_gradient_products():
+    pos, rad, box, _, _ = configuration("lees_edwards", n=1200)
+    R = resistance_matrix(pos, rad, box, LubricationModel(h_max=0.3), self_drag=1.0)
+    x = np.random.default_rng(1).normal(size=R.shape[0])
+    for t in COUNTS:
+        with hoomd_confsusp.num_threads(t):
+            # the same sums in the same order as scipy's own product
+            np.testing.assert_array_equal(_operator(R) @ x, R @ x)
+            y = _block_jacobi(R, len(rad)) @ x
+            if t == 1:
+                y1 = y
+            np.testing.assert_array_equal(y, y1)
+    blocks = np.array([R[6 * k : 6 * k + 6, 6 * k : 6 * k + 6].toarray() for k in range(len(rad))])
+    expect = np.einsum("kij,kj->ki", np.linalg.inv(blocks), x.reshape(-1, 6)).ravel()
+    np.testing.assert_allclose(y1, expect, rtol=1e-12, atol=1e-14 * np.abs(expect).max())
+    # int64 indices (scipy's choice for some sums of matrices) are taken too
+    R64 = scipy.sparse.csr_matrix((R.data, R.indices.astype(np.int64), R.indptr.astype(np.int64)),
+                                  shape=R.shape)  # fmt: skip
+    np.testing.assert_array_equal(_operator(R64) @ x, R @ x)
+
+
+def test_bad_input_of_the_products_is_refused():
+    A = scipy.sparse.identity(12, format="csr")
+    with pytest.raises(ValueError, match="column index out of range"):
+        _core.csr_matvec(A.indptr, np.full(12, 12, dtype=np.int32), A.data, np.ones(12))
+    with pytest.raises(ValueError, match="indptr"):
+        _core.csr_matvec(A.indptr[::-1].copy(), A.indices, A.data, np.ones(12))
+    singular = A.tolil()
+    singular[7, 7] = 0.0
+    with pytest.raises(np.linalg.LinAlgError, match="block 1 is singular"):
+        _block_jacobi(singular.tocsr(), 2)
     pos, rad, box, _, _ = configuration("slab", n=10)
     with pytest.raises(ValueError, match="mobile_index"):
         _core.resistance_csr(pos, rad, *box.core_args(), np.zeros(0, np.int32),

@@ -1,0 +1,137 @@
+// Sparse linear algebra of the overdamped solve's conjugate gradients, on threads: the
+// product of a CSR matrix with a vector, and the 6x6 block-Jacobi preconditioner (the
+// inverses of the diagonal blocks and their product with a vector). Every output entry
+// is computed by one thread with the operations in a fixed order, so the results do not
+// depend on the number of threads.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/parallel.hpp"
+
+namespace confsusp {
+
+// Scalar rows per block of the parallel loops.
+constexpr std::size_t kMatvecGrain = 2048;
+
+// y = A x, A in CSR form with n_rows rows and as many columns: each row's products summed
+// from zero in storage order (the order of scipy's csr_matvec, so the same numbers).
+// False if a column index is out of range (y is then not all written).
+inline bool csr_matvec(std::size_t n_rows, const int32_t* indptr, const int32_t* indices,
+                       const double* data, const double* x, double* y, int threads = 1) {
+    std::atomic<bool> ok{true};
+    parallel_for(n_rows, threads, kMatvecGrain, [&](std::size_t begin, std::size_t end) {
+        bool in_range = true;
+        for (std::size_t r = begin; r < end; ++r) {
+            double sum = 0.0;
+            for (int32_t q = indptr[r]; q < indptr[r + 1]; ++q) {
+                const std::size_t col = static_cast<std::size_t>(static_cast<uint32_t>(indices[q]));
+                if (col >= n_rows) {
+                    in_range = false;
+                    break;
+                }
+                sum += data[q] * x[col];
+            }
+            y[r] = sum;
+        }
+        if (!in_range)
+            ok.store(false);
+    });
+    return ok.load();
+}
+
+// Inverts the 6x6 matrix a (row-major, overwritten) into inv by Gauss-Jordan elimination
+// with partial pivoting; false if a pivot is exactly zero (the block is singular).
+inline bool invert6(double* a, double* inv) {
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 6; ++c)
+            inv[6 * r + c] = r == c ? 1.0 : 0.0;
+    for (int c = 0; c < 6; ++c) {
+        int pivot = c;
+        for (int r = c + 1; r < 6; ++r)
+            if (std::fabs(a[6 * r + c]) > std::fabs(a[6 * pivot + c]))
+                pivot = r;
+        if (!(a[6 * pivot + c] != 0.0))
+            return false;
+        if (pivot != c)
+            for (int e = 0; e < 6; ++e) {
+                std::swap(a[6 * c + e], a[6 * pivot + e]);
+                std::swap(inv[6 * c + e], inv[6 * pivot + e]);
+            }
+        const double scale = 1.0 / a[6 * c + c];
+        for (int e = 0; e < 6; ++e) {
+            a[6 * c + e] *= scale;
+            inv[6 * c + e] *= scale;
+        }
+        for (int r = 0; r < 6; ++r) {
+            if (r == c)
+                continue;
+            const double f = a[6 * r + c];
+            if (f == 0.0)
+                continue;
+            for (int e = 0; e < 6; ++e) {
+                a[6 * r + e] -= f * a[6 * c + e];
+                inv[6 * r + e] -= f * inv[6 * c + e];
+            }
+        }
+    }
+    return true;
+}
+
+// Inverses (n_blocks x 36, row-major) of the 6x6 diagonal blocks of a CSR matrix of
+// 6 n_blocks rows (entries outside the diagonal blocks are ignored; a repeated entry
+// counts once, the last). Throws std::domain_error naming the first singular block.
+inline std::vector<double> block_jacobi_inverse(std::size_t n_blocks, const int32_t* indptr,
+                                                const int32_t* indices, const double* data,
+                                                int threads = 1) {
+    std::vector<double> inv(36 * n_blocks);
+    std::vector<char> singular(n_blocks, 0);
+    parallel_for(n_blocks, threads, kMatvecGrain / 6, [&](std::size_t begin, std::size_t end) {
+        double a[36];
+        for (std::size_t b = begin; b < end; ++b) {
+            for (double& v : a)
+                v = 0.0;
+            for (int d = 0; d < 6; ++d) {
+                const std::size_t row = 6 * b + d;
+                for (int32_t q = indptr[row]; q < indptr[row + 1]; ++q) {
+                    const std::size_t col = static_cast<std::size_t>(indices[q]);
+                    if (col / 6 == b)
+                        a[6 * d + col % 6] = data[q];
+                }
+            }
+            singular[b] = !invert6(a, &inv[36 * b]);
+        }
+    });
+    for (std::size_t b = 0; b < n_blocks; ++b)
+        if (singular[b])
+            throw std::domain_error("block-Jacobi preconditioner: diagonal block " +
+                                    std::to_string(b) + " is singular");
+    return inv;
+}
+
+// y_b = inv_b x_b for each block b of six entries (each entry summed over the block's
+// columns in order).
+inline void block_jacobi_apply(std::size_t n_blocks, const double* inv, const double* x, double* y,
+                               int threads = 1) {
+    parallel_for(n_blocks, threads, kMatvecGrain / 6, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t b = begin; b < end; ++b) {
+            const double* m = inv + 36 * b;
+            const double* xb = x + 6 * b;
+            for (int d = 0; d < 6; ++d) {
+                double sum = 0.0;
+                for (int e = 0; e < 6; ++e)
+                    sum += m[6 * d + e] * xb[e];
+                y[6 * b + d] = sum;
+            }
+        }
+    });
+}
+
+} // namespace confsusp
