@@ -249,6 +249,14 @@ def add_parser(subparsers) -> None:
         default=None,
         help="stop cleanly after this many seconds (resume later)",
     )
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        metavar="N",
+        help="threads of the compiled loops (default: OMP_NUM_THREADS, else every core); "
+        "the results do not depend on it",
+    )
     p.set_defaults(func=run)
 
 
@@ -351,12 +359,12 @@ def run(args) -> int:
         raise ValueError("--out: give the output folder (or --print-spec to see the model)")
     try:
         summary = run_shear(spec, args.out, progress=not args.no_progress,
-                            max_wall_time=args.max_wall_time)  # fmt: skip
+                            max_wall_time=args.max_wall_time, threads=args.threads)  # fmt: skip
     except KeyboardInterrupt:
         print(f"interrupted; run the same command again to resume from {args.out}",
               file=sys.stderr)  # fmt: skip
         return 130
-    keys = ["completed", "n_particles", "phi", "steps", "wall_time_s", "eta_star",
+    keys = ["completed", "n_particles", "phi", "steps", "wall_time_s", "threads", "eta_star",
             "eta_prime", "eta_double_prime", "eta_star_hydro", "eta_star_contact",
             "eta_star_wall", "harmonic_ratio_3", "overlap_mean", "overlap_max"]  # fmt: skip
     print(json.dumps({k: summary[k] for k in keys if k in summary}, indent=2))

@@ -157,7 +157,8 @@ def step_warnings(spec: ShearCellSpec) -> list[str]:
     return out
 
 
-def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time=None) -> dict:
+def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time=None,
+              threads: int | None = None) -> dict:  # fmt: skip
     """Run (or resume) one shear-cell simulation and write its outputs to ``out_dir``.
 
     Args:
@@ -165,12 +166,24 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         out_dir: folder for trajectory.gsd, log.gsd, checkpoint.npz and summary.json.
         progress: show a tqdm progress bar (strain and ETA).
         max_wall_time: stop cleanly (resumable) after this many seconds.
+        threads: threads of the compiled loops for this run (None: the process's
+            setting, :func:`hoomd_confsusp.get_num_threads`); the results do not depend
+            on it. The summary records it.
 
     Returns:
         The summary dict (also written to ``summary.json``); ``completed`` is False if the
         run stopped early; ``warnings`` lists steps beyond the measured accuracy
         (:func:`step_warnings`), which are also printed to stderr.
     """
+    from hoomd_confsusp.threads import check_threads, num_threads
+
+    if threads is not None:
+        check_threads("threads", threads)
+    with num_threads(threads) as used:
+        return _run_shear(spec, out_dir, progress, max_wall_time, used)
+
+
+def _run_shear(spec: ShearCellSpec, out_dir, progress: bool, max_wall_time, threads: int) -> dict:
     from tqdm.auto import tqdm
 
     out = pathlib.Path(out_dir)
@@ -286,8 +299,10 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         "time": sim.time,
         "wall_time_s": wall_time_before + segment,
         "wall_time_segment_s": segment,
-        # CPU seconds of this process (one thread), all segments: what a job costs
+        # CPU seconds of this process (all its threads), all segments: what a job costs
         "cpu_time_s": cpu_time_before + time.process_time() - t_cpu0,
+        # threads of the compiled loops in this segment (the results do not depend on it)
+        "threads": threads,
         "peak_rss_mb": _peak_rss_mb(),
     }
     if "overlap_max" in log:

@@ -17,6 +17,11 @@ Each operation raises :class:`~hoomd_confsusp.workflow.jobs.JobError` (naming th
 job) when its input is bad. :func:`guarded` turns any exception into an error
 record so that a driver goes on with the other jobs.
 
+Each operation runs on one thread of the compiled loops (a study runs many jobs side by
+side), unless its caller passes ``threads=`` (project.py passes the operation's
+``omp_num_threads`` directive) or row requested ``threads_per_process`` for the action
+(``ACTION_THREADS_PER_PROCESS``); see :func:`job_threads`. The results do not depend on it.
+
 The shear engine is ``hoomd_confsusp.shear.run_shear`` unless the environment
 variable ``CONFSUSP_SHEAR_ENGINE`` names another callable as ``module:function``
 with the same signature (for instance
@@ -41,6 +46,8 @@ import numpy as np
 from hoomd_confsusp.workflow import jobs as J
 
 ENGINE_ENV = "CONFSUSP_SHEAR_ENGINE"
+#: The threads per process row gives an action (its ``resources.threads_per_process``).
+ROW_THREADS_ENV = "ACTION_THREADS_PER_PROCESS"
 DEFAULT_ENGINE = "hoomd_confsusp.shear:run_shear"
 
 #: Keys the rheology operation requires in the engine's summary.
@@ -83,18 +90,48 @@ def engine_name(engine=None) -> str:
     return engine or os.environ.get(ENGINE_ENV) or DEFAULT_ENGINE
 
 
+def job_threads(threads: int | None = None) -> int:
+    """Threads of the compiled loops for one job's operation.
+
+    ``threads`` when given (a directive), else row's ``ACTION_THREADS_PER_PROCESS`` (set
+    when the action requests ``threads_per_process``), else 1: the jobs of a study run
+    side by side, and ``OMP_NUM_THREADS`` (or all cores, the library's default) is not
+    what one of them should take.
+
+    Raises:
+        ValueError: if ``threads`` or the environment variable is not a positive integer.
+    """
+    from hoomd_confsusp.threads import check_threads
+
+    if threads is not None:
+        return check_threads("threads", threads)
+    text = os.environ.get(ROW_THREADS_ENV, "").strip()
+    if text:
+        try:
+            return check_threads(ROW_THREADS_ENV, int(text))
+        except ValueError:
+            raise ValueError(
+                f"{ROW_THREADS_ENV}={text!r}: expected a positive integer number of threads"
+            ) from None
+    return 1
+
+
 def guarded(operation: str):
     """Decorator: on any exception write the job's error record, report it, return None.
 
-    ``KeyboardInterrupt`` and ``SystemExit`` pass through (an interrupted shear resumes
-    on the next run).
+    The operation runs on :func:`job_threads` threads (keyword ``threads``; the setting
+    is restored afterwards). ``KeyboardInterrupt`` and ``SystemExit`` pass through (an
+    interrupted shear resumes on the next run).
     """
 
     def wrap(func):
         @functools.wraps(func)
-        def inner(job, *args, **kwargs):
+        def inner(job, *args, threads: int | None = None, **kwargs):
+            from hoomd_confsusp.threads import num_threads
+
             try:
-                return func(job, *args, **kwargs)
+                with num_threads(job_threads(threads)):
+                    return func(job, *args, **kwargs)
             except Exception as err:  # noqa: BLE001 (recorded, the driver goes on)
                 rec = J.record_error(job, operation, err)
                 print(f"confsusp: FAILED {rec['message']}", file=sys.stderr)
@@ -852,13 +889,16 @@ def pending_operations(job, operations=None) -> list[str]:
     return [name for name, _, done in OPERATIONS if name in keep and not done(job)]
 
 
-def run_job(job, progress: bool = True, engine=None, on_operation=None, operations=None) -> bool:
+def run_job(job, progress: bool = True, engine=None, on_operation=None, operations=None,
+            threads: int | None = None) -> bool:  # fmt: skip
     """Run every pending operation of one job in order; stop at the first failure.
 
     Args:
         job: a signac job.
         progress: show the engine's progress bar.
         engine: the shear engine (see :func:`resolve_engine`).
+        threads: threads of the compiled loops (None: :func:`job_threads`, one unless
+            row says otherwise).
         on_operation: called as ``on_operation(job, name)`` after each operation.
         operations: run only these operation names (None: all); each still needs the
             products of the earlier ones, so name those too (``shear`` needs ``build``
@@ -875,9 +915,9 @@ def run_job(job, progress: bool = True, engine=None, on_operation=None, operatio
         if done(job) or name not in keep:
             continue
         if name == "shear":
-            op(job, progress=progress, engine=engine)
+            op(job, progress=progress, engine=engine, threads=threads)
         else:
-            op(job)
+            op(job, threads=threads)
         if on_operation is not None:
             on_operation(job, name)
     if J.failed(job):

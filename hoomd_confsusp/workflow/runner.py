@@ -201,12 +201,13 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
         proc.join(timeout=10)
 
 
-def _worker(path: str, engine: str | None, operations=None) -> tuple[str, bool, list[str]]:
+def _worker(path: str, engine: str | None, operations=None,
+            threads: int | None = None) -> tuple[str, bool, list[str]]:  # fmt: skip
     import signac
 
     job = signac.get_job(path)
     before = ops.pending_operations(job, operations)
-    ok = ops.run_job(job, progress=False, engine=engine, operations=operations)
+    ok = ops.run_job(job, progress=False, engine=engine, operations=operations, threads=threads)
     return job.id, ok, before
 
 
@@ -235,6 +236,7 @@ def run_study(
     jobs=None,
     log=None,
     operations=None,
+    threads: int | None = None,
 ) -> StudyReport:
     """Run every pending operation of every job of the project at ``root``, then figures.
 
@@ -251,6 +253,9 @@ def run_study(
         operations: run only these operation names (for example the
             lubrication-repulsion ones, leaving ``brownian`` and ``stokesian`` for
             later); None runs all.
+        threads: threads of the compiled loops per job (None: one, or row's
+            ``ACTION_THREADS_PER_PROCESS``; see :func:`operations.job_threads`), in this
+            process and in each worker.
 
     Returns:
         A :class:`StudyReport`.
@@ -285,13 +290,14 @@ def run_study(
         if processes <= 1 or len(todo) <= 1:
             for job in todo:
                 bar.set_postfix_str(J.describe(job)[4:40])
-                ok = ops.run_job(job, progress=progress, engine=engine, operations=operations)
+                ok = ops.run_job(job, progress=progress, engine=engine, operations=operations,
+                                 threads=threads)  # fmt: skip
                 _tally(report, job, ok)
                 bar.update()
         else:
             if callable(engine):
                 raise ValueError("with processes > 1 give the engine as 'module:function'")
-            _run_pool(todo, processes, engine, report, bar, operations)
+            _run_pool(todo, processes, engine, report, bar, operations, threads)
     finally:
         bar.close()
     if figures:
@@ -306,11 +312,11 @@ def run_study(
     return report
 
 
-def _run_pool(todo, processes, engine, report, bar, operations=None) -> None:
+def _run_pool(todo, processes, engine, report, bar, operations=None, threads=None) -> None:
     """Run the jobs ``todo`` in ``processes`` worker processes; stop them on Ctrl-C."""
     with ProcessPoolExecutor(max_workers=processes, initializer=_ignore_sigint) as pool:
         try:
-            futs = {pool.submit(_worker, j.path, engine, operations): j for j in todo}
+            futs = {pool.submit(_worker, j.path, engine, operations, threads): j for j in todo}
             for fut in as_completed(futs):
                 job = futs[fut]
                 try:

@@ -133,14 +133,24 @@ def relax(job):
     ops.relax(job)
 
 
+def shear_threads(job):
+    """Engine threads of one shear job: 1, since a submission runs many jobs side by side.
+
+    Raise it (for instance for the N >= 2000 cells, on nodes with cores to spare): the
+    directive then asks the scheduler for the cores and the operation uses them; the
+    results do not depend on it.
+    """
+    return 1
+
+
 @Confinement.pre(not_failed)
 @Confinement.pre.after(relax)
 @Confinement.post(J.is_sheared)
-@Confinement.operation(directives={"np": 1, "omp_num_threads": 1, "walltime": shear_walltime,
-                                   "memory": "4g"})  # fmt: skip
+@Confinement.operation(directives={"np": 1, "omp_num_threads": shear_threads,
+                                   "walltime": shear_walltime, "memory": "4g"})  # fmt: skip
 def shear(job):
     """Run (or resume) the shear; the engine checkpoints every frame."""
-    ops.shear(job, progress=sys.stderr.isatty())
+    ops.shear(job, progress=sys.stderr.isatty(), threads=shear_threads(job))
 
 
 @Confinement.pre(not_failed)
