@@ -4,6 +4,8 @@ Each loop gives every output value to one thread, which sums in the order of the
 loop (plugin_src/core/parallel.hpp), so 1, 2 and 3 threads give the same bits.
 """
 
+import multiprocessing
+
 import numpy as np
 import pytest
 import scipy.sparse
@@ -143,3 +145,19 @@ def test_bad_input_of_the_products_is_refused():
         _core.resistance_csr(pos, rad, *box.core_args(), np.zeros(0, np.int32),
                              np.zeros(0, np.int32), *LubricationModel().core_args(),
                              np.zeros(10, np.int32), 0.0)  # fmt: skip
+
+
+def _forces_in_child(kind):
+    pos, rad, box, vel, omg = configuration(kind)
+    with hoomd_confsusp.num_threads(2):
+        return compute_forces(pos, rad, box, vel, omg, LubricationModel(h_max=0.3)).force_hydro
+
+
+@pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="no fork")
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # fork of a threaded process
+def test_a_forked_child_runs_threaded_loops():
+    # the parent's pool has run (its workers exist only here); the child starts its own
+    parent = _forces_in_child("lees_edwards")
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        child = pool.apply_async(_forces_in_child, ("lees_edwards",)).get(timeout=120)
+    np.testing.assert_array_equal(child, parent)
