@@ -167,19 +167,17 @@ def run_shear(spec: ShearCellSpec, out_dir, progress: bool = True, max_wall_time
         progress: show a tqdm progress bar (strain and ETA).
         max_wall_time: stop cleanly (resumable) after this many seconds.
         threads: threads of the compiled loops for this run (None: the process's
-            setting, :func:`hoomd_confsusp.get_num_threads`); the results do not depend
-            on it. The summary records it.
+            setting, :func:`~hoomd_confsusp.threads.get_num_threads`); the results do
+            not depend on it. The summary records it.
 
     Returns:
         The summary dict (also written to ``summary.json``); ``completed`` is False if the
         run stopped early; ``warnings`` lists steps beyond the measured accuracy
         (:func:`step_warnings`), which are also printed to stderr.
     """
-    from hoomd_confsusp.threads import check_threads, num_threads
+    from hoomd_confsusp.threads import num_threads
 
-    if threads is not None:
-        check_threads("threads", threads)
-    with num_threads(threads) as used:
+    with num_threads(threads) as used:  # checks the count
         return _run_shear(spec, out_dir, progress, max_wall_time, used)
 
 
