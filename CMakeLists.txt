@@ -6,6 +6,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(nanobind CONFIG REQUIRED)
+# std::thread (plugin_src/core/parallel.hpp): -pthread where the platform needs it
+find_package(Threads REQUIRED)
 
 # The physics core is header-only and shared with the HOOMD-blue component.
 add_library(confsusp_core INTERFACE)
@@ -15,7 +17,7 @@ nanobind_add_module(_core NB_STATIC
   plugin_src/embedded/module.cpp
   plugin_src/embedded/brownian_bindings.cpp
   plugin_src/embedded/dynamics_bindings.cpp)
-target_link_libraries(_core PRIVATE confsusp_core)
+target_link_libraries(_core PRIVATE confsusp_core Threads::Threads)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(_core PRIVATE -O3 -Wall -Wextra)
 endif()
