@@ -32,22 +32,35 @@ from hoomd_confsusp.workflow.presets import medium_study
 REFERENCE_GAP, REFERENCE_PHI = 3.5, 0.45
 
 
-def base_spec(gap: float):
-    """The medium preset's phi = 0.52 replica-0 spec at 8a and 4 cycles, at constant N."""
+def medium_cell(gap: float, phi: float, L: float = 8.0, cycles: float = 4.0,
+                analysed_cycles: int = 2):  # fmt: skip
+    """The medium preset's phi = 0.52 replica-0 monodisperse model at another gap, phi,
+    wall size L (Lx = Lz) and cycle count: same walls, lubrication, integrator, sampling."""
     spec = next(s for s in medium_study() if s.gap == REFERENCE_GAP and s.phi == 0.52
                 and s.replica == 0
                 and sum(1 for x in s.species if x.number_fraction > 0) == 1)  # fmt: skip
-    protocol = dataclasses.replace(spec.protocol, cycles=4.0, analysed_cycles=2)
-    return dataclasses.replace(spec, Lx=8.0, Lz=8.0, gap=gap, protocol=protocol,
-                               phi=REFERENCE_PHI * REFERENCE_GAP / gap)  # fmt: skip
+    protocol = dataclasses.replace(spec.protocol, cycles=float(cycles),
+                                   analysed_cycles=int(analysed_cycles))  # fmt: skip
+    return dataclasses.replace(spec, Lx=float(L), Lz=float(L), gap=float(gap),
+                               protocol=protocol, phi=float(phi))  # fmt: skip
 
 
-def analysed(run_dir: pathlib.Path, spec) -> dict:
+def base_spec(gap: float):
+    """The medium preset's phi = 0.52 replica-0 spec at 8a and 4 cycles, at constant N."""
+    return medium_cell(gap, REFERENCE_PHI * REFERENCE_GAP / gap)
+
+
+def analysed(run_dir: pathlib.Path, spec, window_cycles: int = 2) -> dict:
+    """Q/A and the gap over the last ``window_cycles`` cycles of a run's log.
+
+    The error of Q/A counts 10 independent samples per cycle.
+    """
     log = _read_log(run_dir / "log.gsd")
     t = log["time"]
-    m = t >= t[-1] - 2 * spec.protocol.period - 1e-9
+    m = t >= t[-1] - window_cycles * spec.protocol.period - 1e-9
     q = log["normal_stress_walls"][m]
-    out = {"Q_over_A": float(q.mean()), "Q_over_A_err": float(q.std() / np.sqrt(20)),
+    out = {"Q_over_A": float(q.mean()),
+           "Q_over_A_err": float(q.std() / np.sqrt(10 * window_cycles)),
            "H_over_2a": float(log["gap_H"][m].mean() / 2),
            "H_over_2a_std": float(log["gap_H"][m].std() / 2),
            "H_over_2a_end": float(log["gap_H"][-1] / 2)}  # fmt: skip
