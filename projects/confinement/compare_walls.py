@@ -111,7 +111,10 @@ def draw(rough: dict, smooth: dict, path: str) -> None:
     axes[0].set_yscale("log")
     axes[0].set_ylabel("|eta*| / eta_bulk")
     axes[1].set_ylabel("gamma_eff / gamma0")
-    axes[1].set_ylim(0, 1.05)
+    top = max([1.0] + [v for series in (rough, smooth) for v in _column(series, "gamma_eff")
+                       if math.isfinite(v)])  # fmt: skip
+    axes[1].set_ylim(0, 1.1 * top)
+    axes[1].axhline(1.0, color="0.6", lw=0.8)
     axes[2].set_ylabel("contact share of |eta*|")
     for ax in axes:
         ax.set_xlabel("H / 2a")
