@@ -38,15 +38,17 @@ def test_old_path_warns_and_is_the_new_module(old):
         assert getattr(module, name) is getattr(new, name)
 
 
-def test_the_warning_names_the_importing_line():
+def test_the_warning_names_the_importing_line(tmp_path):
     # the default filters show a DeprecationWarning only when it is attributed to __main__
+    # (run outside the checkout, so that "-c" imports the installed package, not the
+    # source tree, which has no compiled extension in CI)
     code = "import hoomd_confsusp.cli_shear"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)  # fmt: skip
+                         check=True, cwd=tmp_path)  # fmt: skip
     assert "<string>:1: DeprecationWarning: hoomd_confsusp.cli_shear is deprecated" in res.stderr
 
 
-def test_the_package_itself_imports_no_old_path():
+def test_the_package_itself_imports_no_old_path(tmp_path):
     # every public module of the package, imported in a fresh interpreter: none reaches
     # a shim
     code = """
@@ -59,7 +61,8 @@ for m in pkgutil.walk_packages(hoomd_confsusp.__path__, "hoomd_confsusp."):
         importlib.import_module(m.name)
 print(sorted(set(MOVED) & set(sys.modules)))
 """
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=tmp_path)  # fmt: skip
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "[]"
 
