@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -44,7 +45,7 @@ class ThreadPool {
     ~ThreadPool() {
         {
             std::lock_guard<std::mutex> lock(mutex_);
-            stop_ = true;
+            stop_.store(true, std::memory_order_release);
         }
         wake_.notify_all();
         for (std::thread& w : workers_)
@@ -75,17 +76,23 @@ class ThreadPool {
             task_ = &task;
             n_tasks_ = n_tasks;
             next_.store(0);
-            helpers_ = helpers;
-            busy_ = helpers;
+            helpers_.store(helpers, std::memory_order_relaxed);
+            busy_.store(helpers, std::memory_order_relaxed);
             error_ = nullptr;
-            ++generation_;
+            // release: a helper that sees the new generation (spinning, without the
+            // lock) also sees the task and the counters written above
+            generation_.fetch_add(1, std::memory_order_release);
         }
         wake_.notify_all();
         inside_parallel_task() = true;
         drain();
         inside_parallel_task() = false;
-        std::unique_lock<std::mutex> lock(mutex_);
-        done_.wait(lock, [this] { return busy_ == 0; });
+        // the helpers usually finish within microseconds of the caller: spin briefly
+        // before sleeping, since a condition-variable round trip costs more than that
+        if (!spin_until([this] { return busy_.load(std::memory_order_acquire) == 0; })) {
+            std::unique_lock<std::mutex> lock(mutex_);
+            done_.wait(lock, [this] { return busy_.load(std::memory_order_acquire) == 0; });
+        }
         task_ = nullptr;
         if (error_)
             std::rethrow_exception(error_);
@@ -107,20 +114,42 @@ class ThreadPool {
         }
     }
 
+    // Spins (yielding) for up to about 100 microseconds until ready() holds.
+    template <class Ready> static bool spin_until(Ready ready) {
+        const auto start = std::chrono::steady_clock::now();
+        for (unsigned k = 1;; ++k) {
+            if (ready())
+                return true;
+            if (k % 64 == 0 &&
+                std::chrono::steady_clock::now() - start > std::chrono::microseconds(100))
+                return false;
+            std::this_thread::yield();
+        }
+    }
+
     void work(std::size_t id) {
         inside_parallel_task() = true;
         std::uint64_t seen = 0;
-        std::unique_lock<std::mutex> lock(mutex_);
+        const auto has_work = [&] {
+            return stop_.load(std::memory_order_acquire) ||
+                   (generation_.load(std::memory_order_acquire) != seen &&
+                    id < helpers_.load(std::memory_order_relaxed));
+        };
         for (;;) {
-            wake_.wait(lock, [&] { return stop_ || (generation_ != seen && id < helpers_); });
-            if (stop_)
+            if (!spin_until(has_work)) {
+                std::unique_lock<std::mutex> lock(mutex_);
+                wake_.wait(lock, has_work);
+            }
+            if (stop_.load(std::memory_order_acquire))
                 return;
-            seen = generation_;
-            lock.unlock();
+            seen = generation_.load(std::memory_order_acquire);
             drain();
-            lock.lock();
-            if (--busy_ == 0)
+            if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+                // the caller may be asleep on done_: notify under the lock, so that the
+                // wake-up cannot fall between its check and its wait
+                std::lock_guard<std::mutex> lock(mutex_);
                 done_.notify_one();
+            }
         }
     }
 
@@ -131,10 +160,10 @@ class ThreadPool {
     const Task* task_ = nullptr;
     std::size_t n_tasks_ = 0;
     std::atomic<std::size_t> next_{0};
-    std::size_t helpers_ = 0, busy_ = 0;
-    std::uint64_t generation_ = 0;
+    std::atomic<std::size_t> helpers_{0}, busy_{0};
+    std::atomic<std::uint64_t> generation_{0};
     std::exception_ptr error_;
-    bool stop_ = false;
+    std::atomic<bool> stop_{false};
 };
 
 // The process's pool. It is never destroyed (its idle workers end with the process).
