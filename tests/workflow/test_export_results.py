@@ -90,4 +90,8 @@ def test_compare_walls_pairs_the_gaps_and_draws(tmp_path, capsys):
     assert table.splitlines()[0] == "| H/2a | 2.5 |"
     assert "| 0.3 +- 0.02 |" in table and "| 1.5 |" in table
     assert "| 0.2 |" in table and "| 0.333 |" in table  # contact shares
-    assert "9" not in table.split("\n")[2]
+    # the phi = 0.38 row (eta_rel 9.0) must not leak into the phi = 0.52 particle-wall row
+    assert (
+        table.splitlines()[2]
+        == "| \\|eta*\\|/eta_bulk, particle walls (imposed strain) | 0.3 +- 0.02 |"
+    )
