@@ -100,7 +100,10 @@ def add_parser(subparsers) -> None:
         "--tol",
         type=float,
         default=None,
-        help="Ewald accuracy (default: the method's own, 1e-10 dense, 1e-6 matrix-free)",
+        help=(
+            "Ewald accuracy (default: the method's own, 1e-10 dense, 1e-4 matrix-free: "
+            "eta within 1e-4 of the dense path)"
+        ),
     )
     p.add_argument(
         "--xi-min",

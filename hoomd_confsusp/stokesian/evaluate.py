@@ -62,11 +62,12 @@ __all__ = [
 #: N = 400). The model is within 21 % of each point.
 DENSE_COST = (9.2e-2, 7.8e-5, 5.2e-8)
 
-#: CPU seconds of the matrix-free path, ``m0 + m1 N`` (spectral-Ewald products, sparse
-#: near field and ~50-90 GMRES iterations, all O(N)); same measurements: 0.19, 0.38,
-#: 0.56, 0.76, 1.8, 3.7, 4.7, 10.8 s at N = 25, 50, 75, 100, 200, 400, 500, 1000 (within
-#: 25 %; slightly superlinear at large N, where the choice is not close).
-MATRIX_FREE_COST = (0.0, 8.3e-3)
+#: CPU seconds of the matrix-free path at its default Ewald tol 1e-4, ``m0 + m1 N``
+#: (spectral-Ewald products, sparse near field and ~50-90 GMRES iterations, all O(N));
+#: same cells (median of three, other work on the machine): 0.14, 0.34, 0.39, 0.60, 1.19,
+#: 2.31, 2.87, 7.0 s at N = 25, 50, 75, 100, 200, 400, 500, 1000 (within 15 %; at tol
+#: 1e-6 the same cells took 0.19 to 10.8 s).
+MATRIX_FREE_COST = (0.0, 6.0e-3)
 
 #: peak memory of the dense path in units of one 11N x 11N float64 matrix (measured with
 #: tracemalloc on confined frames: 4.7 at 297 particles, 3.9 at 521)
@@ -113,8 +114,8 @@ def _crossover():
 
 
 #: particle count (suspension + wall spheres) up to which :func:`choose_method` picks the
-#: dense path: where :func:`estimated_cpu_seconds` of the two paths cross (87; the
-#: measured times cross between 50 and 75 particles, within the models' scatter: the
+#: dense path: where :func:`estimated_cpu_seconds` of the two paths cross (53; the
+#: measured times cross between 25 and 75 particles, within the models' scatter: the
 #: choice costs at most ~25 % there, and the dense path is exact)
 MATRIX_FREE_ABOVE = _crossover()
 
@@ -447,7 +448,7 @@ def evaluate_configuration(
         wall_spacing: their lattice spacing.
         wall_layers_per_side: their number of layers.
         xi: Ewald splitting parameter.
-        tol: Ewald accuracy (default: that of the method, 1e-10 dense, 1e-6
+        tol: Ewald accuracy (default: that of the method, 1e-10 dense, 1e-4
             matrix-free).
         compare_lubrication_repulsion: also evaluate
             :func:`lubrication_repulsion_viscosity` on the same walls.

@@ -10,7 +10,7 @@ applied,
 (a few radii: ``xi`` from :func:`default_xi_spectral`, about 100 neighbours per
 particle, memory O(N)), and ``M_recip`` on an FFT grid
 (:class:`.spectral_ewald.SpectralEwaldReciprocal`, O(N n_w + M log M) per product, ``n_w``
-~ 1440 window points per particle at tol 1e-6).
+~ 494 window points per particle at the default tol 1e-4, 1440 at 1e-6).
 The direct wavevector sum (factors of :meth:`.rpy.RPYMobility.recip_factors`,
 O(N n_k) per product, i.e. O(N^2)) stays available as ``reciprocal="direct"``
 (``method="matrix_free_direct"``). ``L`` is a sparse block matrix of the pairs within
@@ -35,14 +35,25 @@ system with ``D`` is then solved exactly.
 The total force moments are ``F = g + L V``; stresslets and viscosities follow as in
 :mod:`.viscosity`.
 
-Accuracy: Ewald truncation ``tol`` (default 1e-6 on this path) and the window error of
+Accuracy: Ewald truncation ``tol`` (default 1e-4 on this path) and the window error of
 the grid (about ``tol`` of the mobility for ``xi a <= 0.8``); the iterative solve adds
-the GMRES residual. Measured against the dense path (tol 1e-10): eta 2e-7 relative
-(N = 250, phi = 0.52, defaults), 1e-8 for the confined test case at tol 1e-8
-(``tests/stokesian/test_stokesian_spectral_ewald.py``).
+the GMRES residual. Relative eta errors against the dense path (tol 1e-10), measured on
+a polydisperse sheared 14-sphere cell, a 200-sphere phi = 0.52 cell (with and without
+lubrication) and three spheres between walls (the tests' configurations):
 
-GMRES iterations at phi = 0.52 (rtol 1e-8): 76 (N = 250), 86 (500), ~100 (1000 bulk),
-115 for the seed's slab (2000 + 800 wall spheres); they grow slowly with N.
+=======  =========================  ==================================
+tol      eta error                  CPU s: N = 500 (seed slab, N = 2800)
+=======  =========================  ==================================
+1e-4     4e-7 to 9e-5 (default)     3.4 (27)
+1e-5     8e-9 to 9e-6               3.8
+1e-6     6e-9 to 1.3e-6             5.0 (44)
+=======  =========================  ==================================
+
+(GMRES rtol 1e-8 throughout; one thread, ``benchmarks/bench_stokesian.py`` cases, the slab
+timed with other work on the machine; ``tests/stokesian/test_stokesian_spectral_ewald.py``
+checks both ends.) GMRES iterations at phi = 0.52 (rtol 1e-8): 76 (N = 250), 86 (500),
+~100 (1000 bulk), 115 for the seed's slab (2000 + 800 wall spheres); they grow slowly
+with N and do not depend on tol.
 """
 
 from __future__ import annotations

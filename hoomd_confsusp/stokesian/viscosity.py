@@ -222,10 +222,21 @@ def _solve_mixed(R, n, mobile, cases):
 #: direct wavevector sum (slow; for tests and small cells)
 MATRIX_FREE_METHODS = ("matrix_free", "matrix_free_direct")
 
-#: default Ewald accuracy per method: the dense path is cheap to make exact; on the
-#: matrix-free path 1e-6 changes eta by < 1e-7 relative at phi = 0.52 (measured, see
-#: :mod:`.matrixfree`) and sets the FFT grid and window size
-DEFAULT_TOL = {"dense": 1e-10, "matrix_free": 1e-6, "matrix_free_direct": 1e-6}
+#: default Ewald accuracy per method: the dense path is cheap to make exact. On the
+#: matrix-free path the tolerance sets the FFT grid and the window (494 grid points per
+#: particle at 1e-4, 1437 at 1e-6) and so most of the cost; with the default GMRES
+#: :data:`MATRIX_FREE_RTOL` it keeps eta within 1e-4 relative of the dense path
+#: (measured: 4e-7 to 9e-5 on the test configurations and Brownian frames,
+#: :mod:`.matrixfree`), far below the frame-to-frame spread. ``tol=1e-6`` gives 1e-6
+#: at 1.5 times the cost.
+DEFAULT_TOL = {"dense": 1e-10, "matrix_free": 1e-4, "matrix_free_direct": 1e-4}
+
+#: default GMRES relative residual of the matrix-free methods (the dense path solves
+#: directly). The stresslet estimator is not variational: on a confined Brownian frame
+#: rtol 1e-6 moved eta_stresslet by 3e-4 relative and 1e-8 by 4e-5 (measured; the
+#: wall-force estimator moved 10 times less); 1e-8 costs 86 instead of 66 iterations at
+#: N = 500
+MATRIX_FREE_RTOL = 1e-8
 
 
 #: walls-only reference solves of :func:`confined_viscosity`, keyed by the walls, the
@@ -272,6 +283,10 @@ def _solve(
         _check_dissipation(x, a, box, *sols[0])
     if extra_cases:
         info["extra"] = sols[1:]
+    # the accuracy actually used, so that a record says it even where the defaults change
+    info["tol"] = tol
+    if method in MATRIX_FREE_METHODS:
+        info["rtol"] = rtol
     return (*sols[0], info)
 
 
@@ -340,7 +355,7 @@ def high_frequency_viscosity(
     tol=None,
     xi_min=1e-5,
     method="dense",
-    rtol=1e-8,
+    rtol=MATRIX_FREE_RTOL,
 ):
     """``eta'_inf / eta_f`` of force- and torque-free spheres in a periodic cell.
 
@@ -354,16 +369,17 @@ def high_frequency_viscosity(
         far_field: Include ``(M_inf)^-1`` (``False``: lubrication only).
         xi: Ewald splitting parameter (default: :class:`.rpy.RPYMobility` for the
             dense path, :func:`.matrixfree.default_xi_spectral` for the matrix-free one).
-        tol: Ewald accuracy (default :data:`DEFAULT_TOL`: 1e-10 dense, 1e-6
-            matrix-free).
+        tol: Ewald accuracy (default :data:`DEFAULT_TOL`: 1e-10 dense, 1e-4
+            matrix-free, which keeps eta within 1e-4 of the dense path).
         xi_min: Lubrication gap regularisation (overlaps are regularised, counted
             in ``info["lubrication"]["n_regularised"]``).
         method: ``"dense"`` (factorise ``R``), ``"matrix_free"`` (far field as an
             operator with the reciprocal part on an FFT grid, GMRES preconditioned by
             the near field, :mod:`.matrixfree`, :mod:`.spectral_ewald`) or
             ``"matrix_free_direct"`` (same with the direct wavevector sum).
-        rtol: GMRES relative residual (matrix-free methods; 1e-8 changes eta by
-            ~1e-7 relative at phi = 0.52, measured).
+        rtol: GMRES relative residual (matrix-free methods, default
+            :data:`MATRIX_FREE_RTOL` = 1e-8: eta within 1e-7 of a converged solve at
+            phi = 0.52, measured).
 
     Returns:
         :class:`ViscosityResult`.
@@ -446,7 +462,7 @@ def confined_viscosity(
     tol=None,
     xi_min=1e-5,
     method="dense",
-    rtol=1e-8,
+    rtol=MATRIX_FREE_RTOL,
     reuse_reference=True,
     zero_net_wall_force=False,
 ):
@@ -482,8 +498,9 @@ def confined_viscosity(
         xi_min: Lubrication gap regularisation.
         method: ``"dense"``, ``"matrix_free"`` or ``"matrix_free_direct"`` (see
             :func:`high_frequency_viscosity`).
-        rtol: GMRES relative residual (matrix-free methods; 1e-8 changes eta by
-            ~1e-7 relative at phi = 0.52, measured).
+        rtol: GMRES relative residual (matrix-free methods, default
+            :data:`MATRIX_FREE_RTOL` = 1e-8: eta within 1e-7 of a converged solve at
+            phi = 0.52, measured).
         reuse_reference: Keep the walls-only reference solve (it depends only on the
             walls, the cell and the numerical parameters) and reuse it for the next
             call with the same walls, e.g. the frames of one trajectory.

@@ -7,7 +7,6 @@ about 30 s (stokesian) to 60 s (analysis) on one loaded core, so they are marked
 where HOOMD-blue is installed.
 """
 
-import importlib.util
 import json
 import pathlib
 import subprocess
@@ -59,8 +58,18 @@ def test_notebook_executes(name, tmp_path):
     assert not errors
 
 
+def _hoomd_installed():
+    # find_spec("hoomd") is not enough: with tests/ on sys.path, tests/hoomd is found as a
+    # namespace package where HOOMD-blue is absent
+    try:
+        import hoomd
+    except ImportError:
+        return False
+    return hasattr(hoomd, "Simulation")
+
+
 @pytest.mark.skipif(
-    importlib.util.find_spec("hoomd") is not None,
+    _hoomd_installed(),
     reason="HOOMD-blue is installed: tests/hoomd/test_example_script.py runs the script",
 )
 def test_hoomd_script_without_hoomd_says_what_to_install(tmp_path):

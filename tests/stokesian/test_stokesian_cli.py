@@ -191,7 +191,7 @@ def _rough_wall_frame(path, n_side):
 def test_method_choice_and_memory_estimate_count_the_wall_particles(tmp_path, capsys):
     # issue 15, bug 2: 48 spheres + 3200 wall particles are not a small dense problem
     assert evaluate.choose_method(48, "auto", n_wall=3200) == "matrix_free"
-    assert evaluate.choose_method(48, "auto", n_wall=20) == "dense"
+    assert evaluate.choose_method(30, "auto", n_wall=10) == "dense"
     with pytest.raises(ValueError, match=r"GiB for 3248 particles \(48 suspension \+ 3200 wall"):
         evaluate.choose_method(48, "dense", n_wall=3200)
     assert evaluate.dense_memory_bytes(3248) > 30 * 1024**3
@@ -314,12 +314,13 @@ def test_stokesian_cli_reports_gmres_non_convergence_in_one_line(tmp_path, capsy
 
 
 def test_auto_method_follows_the_measured_cost():
-    # issue 13 items 4-5: auto picked dense at N = 500, where matrix-free is ~5 times
-    # faster for the same answer (measured here: 23.7 s against 4.7 s CPU, bulk phi 0.45)
+    # issue 13 items 4-5: auto picked dense at N = 500, where matrix-free is ~8 times
+    # faster for the same answer to 1e-4 (measured here: 23.7 s against 2.9 s CPU, bulk
+    # phi 0.45, matrix-free at its default tol 1e-4)
     assert evaluate.choose_method(500, "auto") == "matrix_free"
     measured = {  # N: (dense, matrix-free) CPU seconds, one thread
-        25: (0.13, 0.19), 50: (0.34, 0.38), 75: (0.70, 0.56), 100: (0.97, 0.76),
-        200: (3.53, 1.81), 400: (14.3, 3.70), 500: (23.7, 4.72), 1000: (None, 10.8),
+        25: (0.13, 0.14), 50: (0.34, 0.34), 75: (0.70, 0.39), 100: (0.97, 0.60),
+        200: (3.53, 1.19), 400: (14.3, 2.31), 500: (23.7, 2.87), 1000: (None, 7.0),
     }  # fmt: skip
     for n, (td, tm) in measured.items():
         if td is not None:

@@ -20,7 +20,7 @@ def test_stokesian_matrix_free_equals_dense_bulk():
     box = Box.orthorhombic(L, L, L, xy_shift=0.9)
     x = random_spheres(n, L, a, box, rng)
     d = high_frequency_viscosity(x, a, box)
-    m = high_frequency_viscosity(x, a, box, method="matrix_free_direct", tol=1e-10)
+    m = high_frequency_viscosity(x, a, box, method="matrix_free_direct", tol=1e-10, rtol=1e-8)
     assert abs(m.eta - d.eta) < 1e-6 * d.eta
     assert np.abs(m.stresslets - d.stresslets).max() < 1e-6 * np.abs(d.stresslets).max()
     assert np.abs(m.velocities - d.velocities).max() < 1e-6
@@ -30,7 +30,9 @@ def test_stokesian_matrix_free_equals_dense_bulk():
 def test_stokesian_matrix_free_equals_dense_confined():
     x, a, box, xw, aw, top = confined_three_spheres()
     d = confined_viscosity(x, a, box, xw, aw, top)
-    m = confined_viscosity(x, a, box, xw, aw, top, method="matrix_free_direct", tol=1e-10)
+    m = confined_viscosity(
+        x, a, box, xw, aw, top, method="matrix_free_direct", tol=1e-10, rtol=1e-8
+    )
     assert abs(m.eta_wall - d.eta_wall) < 1e-6 * d.eta_wall
     assert abs(m.eta_stresslet - d.eta_stresslet) < 1e-6 * d.eta_stresslet
 

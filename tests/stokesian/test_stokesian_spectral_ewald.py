@@ -104,11 +104,28 @@ def bulk_case():
 
 def test_stokesian_spectral_matrix_free_equals_dense_bulk(bulk_case):
     x, a, box, d = bulk_case
-    m = high_frequency_viscosity(x, a, box, method="matrix_free")
+    m = high_frequency_viscosity(x, a, box, method="matrix_free", tol=1e-6, rtol=1e-8)
     assert m.info["reciprocal"] == "spectral"
     assert abs(m.eta - d.eta) < 1e-6 * d.eta
     assert np.abs(m.stresslets - d.stresslets).max() < 1e-6 * np.abs(d.stresslets).max()
     assert np.abs(m.velocities - d.velocities).max() < 1e-6
+
+
+def test_stokesian_spectral_default_tolerances_within_1e_4_of_dense(bulk_case):
+    # the default Ewald tol 1e-4 trades 1e-6 for 1e-4 in eta at two thirds of the
+    # cost; measured 4e-7 here, 1e-5 at N = 200, phi = 0.52, 9e-5 for the confined case
+    x, a, box, d = bulk_case
+    m = high_frequency_viscosity(x, a, box, method="matrix_free")
+    assert m.info["tol"] == 1e-4 and m.info["rtol"] == 1e-8  # recorded, not None
+    tight = high_frequency_viscosity(x, a, box, method="matrix_free", tol=1e-6)
+    assert m.info["window_points"] < 0.5 * tight.info["window_points"]
+    assert abs(m.eta - d.eta) < 1e-4 * d.eta
+    assert np.abs(m.stresslets - d.stresslets).max() < 1e-4 * np.abs(d.stresslets).max()
+    xc, ac, boxc, xw, aw, top = confined_three_spheres()
+    dc = confined_viscosity(xc, ac, boxc, xw, aw, top)
+    mc = confined_viscosity(xc, ac, boxc, xw, aw, top, method="matrix_free", reuse_reference=False)
+    assert abs(mc.eta_wall - dc.eta_wall) < 2e-4 * dc.eta_wall
+    assert abs(mc.eta_stresslet - dc.eta_stresslet) < 2e-4 * dc.eta_stresslet
 
 
 @pytest.mark.parametrize(
@@ -119,7 +136,8 @@ def test_stokesian_spectral_viscosity_independent_of_xi(bulk_case, tol, xis, bou
     # tol = 1e-6, xi a_max <= 1 keeps eta within 1e-6; tol = 1e-8 reaches 1e-7 up to 1.2
     x, a, box, d = bulk_case
     etas = [
-        high_frequency_viscosity(x, a, box, method="matrix_free", xi=xi, tol=tol).eta for xi in xis
+        high_frequency_viscosity(x, a, box, method="matrix_free", xi=xi, tol=tol, rtol=1e-8).eta
+        for xi in xis
     ]
     assert np.ptp(etas) < bound * d.eta
     assert abs(np.mean(etas) - d.eta) < bound * d.eta
@@ -129,8 +147,8 @@ def test_stokesian_spectral_matrix_free_equals_dense_confined():
     x, a, box, xw, aw, top = confined_three_spheres()
     d = confined_viscosity(x, a, box, xw, aw, top)
     # the wall-force estimator is a difference of large wall forces: tol 1e-8 gives 1e-8
-    # (measured), the default 1e-6 gives 1.2e-6 here
-    kw = dict(method="matrix_free", tol=1e-8)
+    # (measured), 1e-6 gives 1.2e-6 here and the default 1e-4 9e-5
+    kw = dict(method="matrix_free", tol=1e-8, rtol=1e-8)
     m = confined_viscosity(x, a, box, xw, aw, top, reuse_reference=False, **kw)
     assert m.info["ewald_xi"] <= 0.8
     assert abs(m.eta_wall - d.eta_wall) < 1e-6 * d.eta_wall

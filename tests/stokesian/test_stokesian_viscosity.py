@@ -137,7 +137,7 @@ def test_zero_net_wall_force_option():
     # the matrix-free path solves the same extra right-hand sides on its operator
     mf = confined_viscosity(
         x, a, box, xw, aw, top, reuse_reference=False, zero_net_wall_force=True,
-        method="matrix_free", tol=1e-8,
+        method="matrix_free", tol=1e-8, rtol=1e-8,
     )  # fmt: skip
     assert mf.eta_wall == pytest.approx(bal.eta_wall, rel=1e-6)
     assert mf.info["common_wall_velocity"] == pytest.approx(

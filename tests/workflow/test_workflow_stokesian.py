@@ -284,9 +284,10 @@ def test_matrix_free_and_dense_agree_through_the_operation(study):
     dense = ops.stokesian_unguarded(job, method="dense")
     os.unlink(job.fn(J.STOKESIAN_FILE))
     mf = ops.stokesian_unguarded(job, method="matrix_free")
-    # the solvers' own default accuracies (Ewald tol 1e-10 dense, 1e-6 matrix-free) set
-    # the agreement; tests/stokesian hold the 1e-6 comparison at matched accuracy
+    # the solvers' own default accuracies (Ewald tol 1e-10 dense, 1e-4 matrix-free: 4e-5
+    # and 5e-5 on these frames, measured) set the agreement; tests/stokesian hold the
+    # 1e-6 comparison at matched accuracy
     assert [f["method"] for f in mf["frames"]] == ["matrix_free"] * 2
     for a, b in zip(dense["frames"], mf["frames"], strict=True):
-        assert b["eta_stresslet"] == pytest.approx(a["eta_stresslet"], rel=1e-5)
-        assert b["eta_wall"] == pytest.approx(a["eta_wall"], rel=1e-5)
+        assert b["eta_stresslet"] == pytest.approx(a["eta_stresslet"], rel=1e-4)
+        assert b["eta_wall"] == pytest.approx(a["eta_wall"], rel=1e-4)
