@@ -152,7 +152,10 @@ def simulate(hoomd, spec, out: pathlib.Path):
     steps_per_cycle = protocol.period / dt
     frame_period = max(1, round(steps_per_cycle / spec.frames_per_cycle))
     sample_period = max(1, round(steps_per_cycle / spec.samples_per_cycle))
-    total_steps = math.ceil(protocol.duration / dt)
+    # HOOMD-blue's writers run after a step and never write the initial state, so the
+    # log starts one sample late: run two samples past the protocol's end, so that the
+    # last whole cycle of the log is covered
+    total_steps = math.ceil(protocol.duration / dt) + 2 * sample_period
     print(
         f"{len(cell.radii)} spheres, {sum(w.n for w in cell.walls)} wall particles, "
         f"dt = {dt:.3g}, {total_steps} steps"
@@ -192,8 +195,9 @@ def analyse(spec, out: pathlib.Path):
     p = spec.protocol
     print("part        |eta*|    eta'     eta''   [eta_f, without the solvent's own]")
     for part in ("stress_xy", "stress_xy_hydro", "stress_xy_contact", "stress_xy_wall"):
+        # the last whole cycle of the log (it runs a little past the protocol's end)
         cv = complex_viscosity(
-            t, log[f"log/confsusp/{part}"], p.gamma0, p.omega, cycles=1, t_end=p.duration
+            t, log[f"log/confsusp/{part}"], p.gamma0, p.omega, cycles=1, t_end=float(t[-1])
         )
         name = part[len("stress_xy_") :] or "total"
         print(f"{name:10s} {cv.eta_star:7.3f}  {cv.eta_prime:7.3f}  {cv.eta_double_prime:7.3f}")

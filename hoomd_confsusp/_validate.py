@@ -57,6 +57,17 @@ def positive(name: str, value: float, allow_zero: bool = False) -> float:
     return v
 
 
+def finite(name: str, value: float) -> float:
+    """Return ``value`` as a float, checking it is finite (any sign)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    if not np.isfinite(v):
+        raise ValueError(f"{name}: must be finite, got {value!r}")
+    return v
+
+
 def as_pairs(pairs, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Return a pair list as two int32 index vectors, checked against n particles."""
     if isinstance(pairs, tuple) and len(pairs) == 2:

@@ -13,9 +13,11 @@ Geometry. A HOOMD-blue box is periodic along every axis. A ``"slab"`` box is the
 padded in y (``y_padding``, default: twice the largest pair range) so that no pair
 forms through the y boundary; the stresses use the slab volume ``Lx Ly Lz`` (or the
 ``volume`` given). A ``"lees_edwards"`` box becomes a triclinic box with tilt
-``xy = x_offset / Ly`` and the lubrication adds the image velocity jump
-``shear_rate * Ly`` (moving the tilt during a run is left to the caller, e.g.
-``hoomd.update.BoxResize``).
+``xy = x_offset / Ly``, integrated by ``hoomd.confsusp.methods.LeesEdwards``: the strain
+``box.strain + gamma0 sin(omega t) + gammadot t`` (:class:`LeesEdwardsDrive`; by default
+steady shear at ``box.shear_rate``) moves the tilt every step, a sphere that crosses a y
+face gets its new frame's x velocity (``-/+ gammadot Ly``, as in the embedded engine),
+and the lubrication's image velocity follows ``gammadot(t)``.
 
 Stress sign and layout follow :mod:`hoomd_confsusp.forces`: ``W = sum r_ij (x) F_ij``,
 ``sigma = -W / V``, row-major 3x3; the shear stress is ``sigma[1, 0]``.
@@ -116,6 +118,21 @@ class WallDrive:
 
 
 @dataclasses.dataclass
+class LeesEdwardsDrive:
+    """Shear of a Lees-Edwards box: ``gamma(t) = box.strain + gamma0 sin(omega t) + gammadot t``.
+
+    Attributes:
+        strain_amplitude: gamma0.
+        omega: angular frequency [1/time].
+        shear_rate: steady strain rate gammadot [1/time]; None takes ``box.shear_rate``.
+    """
+
+    strain_amplitude: float = 0.0
+    omega: float = 0.0
+    shear_rate: float | None = None
+
+
+@dataclasses.dataclass
 class HoomdRun:
     """A HOOMD-blue simulation of the model and its operations.
 
@@ -126,6 +143,8 @@ class HoomdRun:
         walls: ``(bottom, top)`` ``OscillatoryWall`` methods (None where absent).
         volume: V of the stresses.
         type_names: particle type names.
+        lees_edwards: the ``hoomd.confsusp.methods.LeesEdwards`` method of a
+            Lees-Edwards box (None for a slab).
     """
 
     simulation: object
@@ -134,6 +153,7 @@ class HoomdRun:
     walls: tuple
     volume: float
     type_names: list
+    lees_edwards: object = None
 
     def stress(self) -> dict:
         """Current hydrodynamic and contact stress tensors, (3, 3) arrays."""
@@ -284,6 +304,7 @@ def build_simulation(
     device=None,
     seed: int = 0,
     orientations=None,
+    lees_edwards: LeesEdwardsDrive | None = None,
 ):
     """A ``hoomd.Simulation`` of the lubrication-repulsion model.
 
@@ -314,6 +335,9 @@ def build_simulation(
         type_names: particle type names (``"wall_bottom"``, ``"wall_top"`` for walls).
         density: mass density of the spheres.
         orientations: (N, 4) unit quaternions (default identity).
+        lees_edwards: shear of a Lees-Edwards box (default: steady at ``box.shear_rate``
+            from ``box.strain``); every particle is then integrated by
+            ``hoomd.confsusp.methods.LeesEdwards``.
 
     Returns:
         :class:`HoomdRun`.
@@ -372,7 +396,28 @@ def build_simulation(
                 lub_force.enabled[(a, b)] = False
 
     methods = []
-    if fluid:
+    le_method = None
+    if box.kind == "lees_edwards":
+        if walls:
+            raise ValueError(
+                f"a Lees-Edwards box has no walls, but type_names holds {walls}: use a "
+                "slab box for wall particles"
+            )
+        drive = lees_edwards or LeesEdwardsDrive()
+        rate = box.shear_rate if drive.shear_rate is None else drive.shear_rate
+        le_method = hoomd.confsusp.methods.LeesEdwards(
+            filter=hoomd.filter.All(),
+            initial_strain=box.strain,
+            strain_amplitude=_validate.finite("lees_edwards.strain_amplitude",
+                                              drive.strain_amplitude),
+            omega=_validate.finite("lees_edwards.omega", drive.omega),
+            shear_rate=_validate.finite("lees_edwards.shear_rate", rate),
+        )  # fmt: skip
+        methods.append(le_method)
+    elif lees_edwards is not None:
+        raise ValueError("lees_edwards: only a Lees-Edwards box is sheared this way (the box "
+                         "is a slab; drive its walls with wall_drive)")  # fmt: skip
+    elif fluid:
         methods.append(hoomd.md.methods.ConstantVolume(filter=hoomd.filter.Type(fluid)))
     bottom = top = None
     if wall_drive is not None:
@@ -404,6 +449,7 @@ def build_simulation(
         walls=(bottom, top),
         volume=vol,
         type_names=names,
+        lees_edwards=le_method,
     )
 
 
@@ -465,6 +511,9 @@ def make_logger(run: HoomdRun, wall_bottom_y: float | None = None, wall_top_y: f
         scalars[LOG_WALL_DISPLACEMENT] = disp
         scalars[LOG_STRAIN] = lambda: disp() / w0.gap
         scalars[LOG_STRAIN_RATE] = rate
+    if run.lees_edwards is not None:
+        scalars[LOG_STRAIN] = lambda: run.lees_edwards.strain
+        scalars[LOG_STRAIN_RATE] = lambda: run.lees_edwards.shear_rate_now
     if wall_bottom_y is not None:
         scalars[LOG_WALL_BOTTOM_Y] = lambda: float(wall_bottom_y)
     if wall_top_y is not None:

@@ -42,7 +42,8 @@ set(_confsusp_sources
     module.cc
     PairForces.cc
     HeyesMelroseUpdater.cc
-    OscillatoryWall.cc)
+    OscillatoryWall.cc
+    LeesEdwards.cc)
 
 hoomd_add_module(_${COMPONENT_NAME} SHARED ${_confsusp_sources} NO_EXTRAS)
 add_library(HOOMD::_${COMPONENT_NAME} ALIAS _${COMPONENT_NAME})

@@ -1,5 +1,6 @@
 // Python module of the hoomd.confsusp component.
 #include "HeyesMelroseUpdater.h"
+#include "LeesEdwards.h"
 #include "OscillatoryWall.h"
 #include "PairForces.h"
 
@@ -10,4 +11,5 @@ PYBIND11_MODULE(_confsusp, m)
     hoomd::confsusp::detail::export_PairForces(m);
     hoomd::confsusp::detail::export_HeyesMelroseUpdater(m);
     hoomd::confsusp::detail::export_OscillatoryWall(m);
+    hoomd::confsusp::detail::export_LeesEdwards(m);
     }

@@ -2,6 +2,7 @@ set(files __init__.py
           conftest.py
           test_forces.py
           test_wall.py
+          test_lees_edwards.py
           test_heyes_melrose.py)
 
 install(FILES ${files}

@@ -1,0 +1,232 @@
+// Implementation of the Lees-Edwards integration method (see LeesEdwards.h).
+#include "LeesEdwards.h"
+
+#include <hoomd/VectorMath.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace hoomd
+    {
+namespace confsusp
+    {
+
+LeesEdwards::LeesEdwards(std::shared_ptr<SystemDefinition> sysdef,
+                         std::shared_ptr<ParticleGroup> group,
+                         uint64_t t0)
+    : md::IntegrationMethodTwoStep(sysdef, group),
+      t0_step(t0)
+    {
+    }
+
+double LeesEdwards::strain(uint64_t step) const
+    {
+    const double t = time(step);
+    return initial_strain + strain_amplitude * std::sin(omega * t) + shear_rate * t;
+    }
+
+double LeesEdwards::shearRate(uint64_t step) const
+    {
+    const double t = time(step);
+    return strain_amplitude * omega * std::cos(omega * t) + shear_rate;
+    }
+
+void LeesEdwards::applyStrain(uint64_t step)
+    {
+    BoxDim box = m_pdata->getGlobalBox();
+    const double Lx = double(box.getL().x), Ly = double(box.getL().y);
+    double offset = strain(step) * Ly;
+    offset -= Lx * std::floor(offset / Lx + 0.5);
+    const Scalar tilt = Scalar(offset / Ly);
+    if (box.getTiltFactorXY() != tilt)
+        {
+        box.setTiltFactors(tilt, box.getTiltFactorXZ(), box.getTiltFactorYZ());
+        m_pdata->setGlobalBox(box);
+        }
+    const double rate = shearRate(step);
+    for (const auto& force : m_targets)
+        force->setImageShearRate(rate);
+    }
+
+namespace
+    {
+/// Space-frame angular momentum from HOOMD-blue's conjugate quaternion p = 2 q (0, L_body).
+vec3<Scalar> space_angular_momentum(const quat<Scalar>& q, const quat<Scalar>& p)
+    {
+    const vec3<Scalar> body = Scalar(0.5) * (conj(q) * p).v;
+    return rotate(q, body);
+    }
+
+/// HOOMD-blue's conjugate quaternion of a space-frame angular momentum L.
+quat<Scalar> conjugate_momentum(const quat<Scalar>& q, const vec3<Scalar>& L)
+    {
+    return Scalar(2) * q * quat<Scalar>(Scalar(0), rotate(conj(q), L));
+    }
+
+void check_isotropic(const Scalar3& I)
+    {
+    if (I.x != I.y || I.y != I.z)
+        throw std::runtime_error("LeesEdwards integrates spheres: every particle needs an "
+                                 "isotropic moment of inertia (Ixx = Iyy = Izz)");
+    }
+    } // namespace
+
+void LeesEdwards::integrateStepOne(uint64_t timestep)
+    {
+    // The box of step + 1 first, so that the new positions are wrapped with it.
+    applyStrain(timestep + 1);
+    const unsigned int n = m_group->getNumMembers();
+    const Scalar dt = m_deltaT;
+    const BoxDim box = m_pdata->getBox();
+    const double jump = shearRate(timestep + 1) * double(m_pdata->getGlobalBox().getL().y);
+        {
+        ArrayHandle<Scalar4> h_pos(m_pdata->getPositions(),
+                                   access_location::host,
+                                   access_mode::readwrite);
+        ArrayHandle<Scalar4> h_vel(m_pdata->getVelocities(),
+                                   access_location::host,
+                                   access_mode::readwrite);
+        ArrayHandle<Scalar3> h_accel(m_pdata->getAccelerations(),
+                                     access_location::host,
+                                     access_mode::read);
+        ArrayHandle<int3> h_image(m_pdata->getImages(),
+                                  access_location::host,
+                                  access_mode::readwrite);
+        for (unsigned int k = 0; k < n; ++k)
+            {
+            const unsigned int i = m_group->getMemberIndex(k);
+            Scalar4& v = h_vel.data[i];
+            v.x += Scalar(0.5) * h_accel.data[i].x * dt;
+            v.y += Scalar(0.5) * h_accel.data[i].y * dt;
+            v.z += Scalar(0.5) * h_accel.data[i].z * dt;
+            h_pos.data[i].x += v.x * dt;
+            h_pos.data[i].y += v.y * dt;
+            h_pos.data[i].z += v.z * dt;
+            const int image_y = h_image.data[i].y;
+            box.wrap(h_pos.data[i], h_image.data[i]);
+            // a crossing of the y faces: the particle now moves relative to the neighbouring
+            // (sheared) copy of the box, whose x velocity differs by gammadot Ly
+            const int crossed = h_image.data[i].y - image_y;
+            if (crossed != 0)
+                v.x -= Scalar(crossed * jump);
+            }
+        }
+    if (!m_aniso)
+        return;
+    ArrayHandle<Scalar4> h_q(m_pdata->getOrientationArray(),
+                             access_location::host,
+                             access_mode::readwrite);
+    ArrayHandle<Scalar4> h_p(m_pdata->getAngularMomentumArray(),
+                             access_location::host,
+                             access_mode::readwrite);
+    ArrayHandle<Scalar4> h_torque(m_pdata->getNetTorqueArray(),
+                                  access_location::host,
+                                  access_mode::read);
+    ArrayHandle<Scalar3> h_I(m_pdata->getMomentsOfInertiaArray(),
+                             access_location::host,
+                             access_mode::read);
+    for (unsigned int k = 0; k < n; ++k)
+        {
+        const unsigned int i = m_group->getMemberIndex(k);
+        const Scalar3 I = h_I.data[i];
+        if (I.x == Scalar(0) && I.y == Scalar(0) && I.z == Scalar(0))
+            continue; // no rotational degrees of freedom
+        check_isotropic(I);
+        quat<Scalar> q(h_q.data[i]);
+        vec3<Scalar> L = space_angular_momentum(q, quat<Scalar>(h_p.data[i]));
+        L += Scalar(0.5) * dt * vec3<Scalar>(h_torque.data[i]);
+        // turn the orientation by omega dt about omega (exact for a free isotropic rotor)
+        const vec3<Scalar> w = L / I.x;
+        const Scalar angle = std::sqrt(dot(w, w)) * dt;
+        if (angle > Scalar(0))
+            {
+            const vec3<Scalar> axis = w * (dt / angle);
+            const quat<Scalar> turn(std::cos(Scalar(0.5) * angle),
+                                    std::sin(Scalar(0.5) * angle) * axis);
+            q = turn * q;
+            q = q * (Scalar(1) / std::sqrt(norm2(q)));
+            }
+        h_q.data[i] = quat_to_scalar4(q);
+        h_p.data[i] = quat_to_scalar4(conjugate_momentum(q, L));
+        }
+    }
+
+void LeesEdwards::integrateStepTwo(uint64_t)
+    {
+    const unsigned int n = m_group->getNumMembers();
+    const Scalar dt = m_deltaT;
+        {
+        ArrayHandle<Scalar4> h_vel(m_pdata->getVelocities(),
+                                   access_location::host,
+                                   access_mode::readwrite);
+        ArrayHandle<Scalar3> h_accel(m_pdata->getAccelerations(),
+                                     access_location::host,
+                                     access_mode::readwrite);
+        ArrayHandle<Scalar4> h_force(m_pdata->getNetForce(),
+                                     access_location::host,
+                                     access_mode::read);
+        for (unsigned int k = 0; k < n; ++k)
+            {
+            const unsigned int i = m_group->getMemberIndex(k);
+            Scalar4& v = h_vel.data[i];
+            const Scalar inv_m = Scalar(1) / v.w;
+            Scalar3& a = h_accel.data[i];
+            a.x = h_force.data[i].x * inv_m;
+            a.y = h_force.data[i].y * inv_m;
+            a.z = h_force.data[i].z * inv_m;
+            v.x += Scalar(0.5) * a.x * dt;
+            v.y += Scalar(0.5) * a.y * dt;
+            v.z += Scalar(0.5) * a.z * dt;
+            }
+        }
+    if (!m_aniso)
+        return;
+    ArrayHandle<Scalar4> h_q(m_pdata->getOrientationArray(),
+                             access_location::host,
+                             access_mode::read);
+    ArrayHandle<Scalar4> h_p(m_pdata->getAngularMomentumArray(),
+                             access_location::host,
+                             access_mode::readwrite);
+    ArrayHandle<Scalar4> h_torque(m_pdata->getNetTorqueArray(),
+                                  access_location::host,
+                                  access_mode::read);
+    ArrayHandle<Scalar3> h_I(m_pdata->getMomentsOfInertiaArray(),
+                             access_location::host,
+                             access_mode::read);
+    for (unsigned int k = 0; k < n; ++k)
+        {
+        const unsigned int i = m_group->getMemberIndex(k);
+        const Scalar3 I = h_I.data[i];
+        if (I.x == Scalar(0) && I.y == Scalar(0) && I.z == Scalar(0))
+            continue;
+        const quat<Scalar> q(h_q.data[i]);
+        vec3<Scalar> L = space_angular_momentum(q, quat<Scalar>(h_p.data[i]));
+        L += Scalar(0.5) * dt * vec3<Scalar>(h_torque.data[i]);
+        h_p.data[i] = quat_to_scalar4(conjugate_momentum(q, L));
+        }
+    }
+
+namespace detail
+    {
+void export_LeesEdwards(pybind11::module& m)
+    {
+    pybind11::class_<LeesEdwards,
+                     md::IntegrationMethodTwoStep,
+                     std::shared_ptr<LeesEdwards>>(m, "LeesEdwards")
+        .def(pybind11::init<std::shared_ptr<SystemDefinition>,
+                            std::shared_ptr<ParticleGroup>,
+                            uint64_t>())
+        .def_readwrite("initial_strain", &LeesEdwards::initial_strain)
+        .def_readwrite("strain_amplitude", &LeesEdwards::strain_amplitude)
+        .def_readwrite("omega", &LeesEdwards::omega)
+        .def_readwrite("shear_rate", &LeesEdwards::shear_rate)
+        .def_readwrite("t0_step", &LeesEdwards::t0_step)
+        .def("strain", &LeesEdwards::strain)
+        .def("shearRate", &LeesEdwards::shearRate)
+        .def("applyStrain", &LeesEdwards::applyStrain)
+        .def("addImageShearTarget", &LeesEdwards::addImageShearTarget);
+    }
+    } // namespace detail
+
+    } // namespace confsusp
+    } // namespace hoomd
