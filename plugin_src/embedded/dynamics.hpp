@@ -14,7 +14,7 @@
 #include "box.hpp"
 #include "core/pair_physics.hpp"
 #include "forces.hpp"
-#include "pair_kernel.hpp"
+#include "core/pair_kernel.hpp"
 
 namespace confsusp {
 

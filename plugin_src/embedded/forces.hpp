@@ -9,7 +9,7 @@
 #include "box.hpp"
 #include "core/pair_physics.hpp"
 #include "core/parallel.hpp"
-#include "pair_kernel.hpp"
+#include "core/pair_kernel.hpp"
 
 namespace confsusp {
 

@@ -205,7 +205,7 @@ void for_each_pair(const std::shared_ptr<ParticleData>& pdata,
             const Scalar3 raw = pi - pj;
             const Scalar3 dx = box.minImage(raw);
             int crossings = 0;
-            if (periodic_y)
+            if (periodic_y && raw.y != dx.y)
                 crossings = int(std::lround(double((raw.y - dx.y) / Ly)));
             const bool write_j = third_law && j < N;
             const double weight = write_j ? 1.0 : 0.5;

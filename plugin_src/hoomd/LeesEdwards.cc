@@ -51,16 +51,17 @@ void LeesEdwards::applyStrain(uint64_t step)
 namespace
     {
 /// Space-frame angular momentum from HOOMD-blue's conjugate quaternion p = 2 q (0, L_body).
+/// With L = q L_body q*, p = 2 q (0, L_body) = 2 (0, L) q, so L = (p q*).v / 2: one
+/// quaternion product instead of two and a rotation.
 vec3<Scalar> space_angular_momentum(const quat<Scalar>& q, const quat<Scalar>& p)
     {
-    const vec3<Scalar> body = Scalar(0.5) * (conj(q) * p).v;
-    return rotate(q, body);
+    return Scalar(0.5) * (p * conj(q)).v;
     }
 
 /// HOOMD-blue's conjugate quaternion of a space-frame angular momentum L.
 quat<Scalar> conjugate_momentum(const quat<Scalar>& q, const vec3<Scalar>& L)
     {
-    return Scalar(2) * q * quat<Scalar>(Scalar(0), rotate(conj(q), L));
+    return Scalar(2) * quat<Scalar>(Scalar(0), L) * q;
     }
 
 void check_isotropic(const Scalar3& I)

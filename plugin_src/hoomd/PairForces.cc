@@ -196,6 +196,19 @@ void LubricationForce::computeForces(uint64_t timestep)
     const size_t pitch = m_virial_pitch;
     const double jump = m_image_shear_rate * double(m_pdata->getGlobalBox().getL().y);
     const ::confsusp::ContactParams no_contact;
+    // angular velocities and radii once per particle (local and ghost), not per pair visit
+    const unsigned int n_all = m_pdata->getN() + m_pdata->getNGhosts();
+    m_omega.resize(n_all);
+    m_radius.resize(n_all);
+    for (unsigned int k = 0; k < n_all; ++k)
+        {
+        m_omega[k] = angular_velocity(h_q.data[k], h_p.data[k], h_I.data[k]);
+        m_radius[k] = 0.5 * double(h_d.data[k]);
+        }
+    // the species-pair constants once per step (the embedded engine's fast kernel; the
+    // same arithmetic as pair_interaction), or the core's function for polydisperse systems
+    const ::confsusp::PairTypeTable table(m_radius.data(), n_all, lub, true);
+    ::confsusp::CoefficientCache cache;
     double n_pairs = 0.0;
 
     for_each_pair(
@@ -214,19 +227,36 @@ void LubricationForce::computeForces(uint64_t timestep)
                 return;
             Vec3 v_j = as_vec3(h_vel.data[j]);
             v_j.x += double(crossings) * jump;
-            const Vec3 w_i = angular_velocity(h_q.data[i], h_p.data[i], h_I.data[i]);
-            const Vec3 w_j = angular_velocity(h_q.data[j], h_p.data[j], h_I.data[j]);
-            const ::confsusp::PairResult res
-                = ::confsusp::pair_interaction(r_ij,
-                                               0.5 * double(h_d.data[i]),
-                                               0.5 * double(h_d.data[j]),
-                                               as_vec3(h_vel.data[i]),
-                                               v_j,
-                                               w_i,
-                                               w_j,
-                                               lub,
-                                               no_contact,
-                                               true);
+            const Vec3 v_i = as_vec3(h_vel.data[i]);
+            ::confsusp::FastPairResult res;
+            if (table.usable())
+                ::confsusp::fast_pair<true>(r_ij,
+                                            table.get(i, j),
+                                            v_i,
+                                            v_j,
+                                            m_omega[i],
+                                            m_omega[j],
+                                            lub,
+                                            no_contact,
+                                            res);
+            else
+                {
+                const ::confsusp::PairResult p = ::confsusp::pair_interaction(r_ij,
+                                                                              m_radius[i],
+                                                                              m_radius[j],
+                                                                              v_i,
+                                                                              v_j,
+                                                                              m_omega[i],
+                                                                              m_omega[j],
+                                                                              lub,
+                                                                              no_contact,
+                                                                              true,
+                                                                              &cache);
+                res.lubricated = p.lubricated;
+                res.force_hydro_i = p.force_hydro_i;
+                res.torque_i = p.torque_i;
+                res.torque_j = p.torque_j;
+                }
             if (!res.lubricated)
                 return;
             const Vec3& f = res.force_hydro_i;
@@ -311,6 +341,11 @@ void ContactForce::computeForces(uint64_t timestep)
     const ::confsusp::ContactParams con = m_con;
     const Vec3 zero;
     double n_pairs = 0.0;
+    const unsigned int n_all = m_pdata->getN() + m_pdata->getNGhosts();
+    m_radius.resize(n_all);
+    for (unsigned int k = 0; k < n_all; ++k)
+        m_radius[k] = 0.5 * double(h_d.data[k]);
+    const ::confsusp::PairTypeTable table(m_radius.data(), n_all, unused, false);
 
     for_each_pair(
         m_pdata,
@@ -326,18 +361,20 @@ void ContactForce::computeForces(uint64_t timestep)
             const unsigned int tj = __scalar_as_int(h_pos.data[j].w);
             if (!m_range.enabled(ti, tj))
                 return;
-            const double a_i = 0.5 * double(h_d.data[i]);
-            const double a_j = 0.5 * double(h_d.data[j]);
-            const ::confsusp::PairResult res = ::confsusp::pair_interaction(r_ij,
-                                                                            a_i,
-                                                                            a_j,
-                                                                            zero,
-                                                                            zero,
-                                                                            zero,
-                                                                            zero,
-                                                                            unused,
-                                                                            con,
-                                                                            false);
+            const double a_i = m_radius[i];
+            const double a_j = m_radius[j];
+            ::confsusp::FastPairResult res;
+            if (table.usable())
+                ::confsusp::fast_pair<false>(
+                    r_ij, table.get(i, j), zero, zero, zero, zero, unused, con, res);
+            else
+                {
+                const ::confsusp::PairResult p = ::confsusp::pair_interaction(
+                    r_ij, a_i, a_j, zero, zero, zero, zero, unused, con, false);
+                res.in_contact = p.in_contact;
+                res.overlap = p.overlap;
+                res.force_contact_i = p.force_contact_i;
+                }
             if (!res.in_contact)
                 return;
             const Vec3& f = res.force_contact_i;

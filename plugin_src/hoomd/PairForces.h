@@ -4,6 +4,7 @@
 #pragma once
 
 #include "ConfsuspCommon.h"
+#include "core/pair_kernel.hpp"
 #include "core/pair_physics.hpp"
 
 #include <hoomd/ForceCompute.h>
@@ -13,6 +14,7 @@
 
 #include <array>
 #include <memory>
+#include <vector>
 #include <string>
 
 namespace hoomd
@@ -59,6 +61,7 @@ class PYBIND11_EXPORT PairForceBase : public ForceCompute
 
     protected:
     double m_volume = 0.0;
+    std::vector<double> m_radius; // radii of the local and ghost particles, this step
     std::shared_ptr<md::NeighborList> m_nlist;
     TypePairRange m_range;
     std::array<double, 9> m_W {};
@@ -116,6 +119,7 @@ class PYBIND11_EXPORT LubricationForce : public PairForceBase
 
     ::confsusp::LubricationParams m_lub;
     double m_image_shear_rate = 0.0;
+    std::vector<::confsusp::Vec3> m_omega; // space-frame angular velocities of this step
     };
 
 /// Repulsive contact (Hookean or Hertzian) between overlapping spheres.

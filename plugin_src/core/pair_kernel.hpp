@@ -1,4 +1,5 @@
-// Fast per-pair kernel of the embedded engine's force loops.
+// Fast per-pair kernel of the force loops (the embedded engine's and the HOOMD-blue
+// component's).
 //
 // The same arithmetic as confsusp::pair_interaction (core/pair_physics.hpp), in the same
 // order, with the per-species work done once per call instead of once per pair:
@@ -20,8 +21,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "box.hpp"
-#include "core/pair_physics.hpp"
+#include "pair_physics.hpp"
 
 namespace confsusp {
 
