@@ -305,6 +305,7 @@ def build_simulation(
     seed: int = 0,
     orientations=None,
     lees_edwards: LeesEdwardsDrive | None = None,
+    domain_decomposition=None,
 ):
     """A ``hoomd.Simulation`` of the lubrication-repulsion model.
 
@@ -338,6 +339,8 @@ def build_simulation(
         lees_edwards: shear of a Lees-Edwards box (default: steady at ``box.shear_rate``
             from ``box.strain``); every particle is then integrated by
             ``hoomd.confsusp.methods.LeesEdwards``.
+        domain_decomposition: ranks along (x, y, z) under MPI (``None`` entries or None:
+            HOOMD-blue's choice), passed to ``create_state_from_snapshot``.
 
     Returns:
         :class:`HoomdRun`.
@@ -363,7 +366,10 @@ def build_simulation(
         orientations,
     )
     sim = hoomd.Simulation(device=device or hoomd.device.CPU(), seed=seed)
-    sim.create_state_from_snapshot(snap)
+    if domain_decomposition is None:
+        sim.create_state_from_snapshot(snap)
+    else:
+        sim.create_state_from_snapshot(snap, domain_decomposition=tuple(domain_decomposition))
 
     names = list(type_names)
     walls = [t for t in names if t.startswith("wall")]
@@ -520,13 +526,11 @@ def make_logger(run: HoomdRun, wall_bottom_y: float | None = None, wall_top_y: f
         scalars[LOG_WALL_TOP_Y] = lambda: float(wall_top_y)
 
     def wall_force(type_name, component):
-        flt = hoomd.filter.Type([type_name])
-
         def per_area():
             f = 0.0
             for force in (run.lubrication, run.contact):
                 if force is not None:
-                    f += force.group_force(flt)[component]
+                    f += force.type_force(type_name)[component]
             return -f / area  # force of the wall on the suspension
 
         return per_area

@@ -191,6 +191,7 @@ void for_each_pair(const std::shared_ptr<ParticleData>& pdata,
 
     const BoxDim box = pdata->getGlobalBox();
     const Scalar Ly = box.getL().y;
+    const Scalar lo_y = box.getLo().y;
     const bool periodic_y = box.getPeriodic().y != 0;
     const unsigned int N = pdata->getN();
     for (unsigned int i = 0; i < N; ++i)
@@ -207,6 +208,9 @@ void for_each_pair(const std::shared_ptr<ParticleData>& pdata,
             int crossings = 0;
             if (periodic_y && raw.y != dx.y)
                 crossings = int(std::lround(double((raw.y - dx.y) / Ly)));
+            // a ghost sent across the y boundary (MPI) already sits at its image's place
+            if (periodic_y && j >= N)
+                crossings += int(std::floor(double((pj.y - lo_y) / Ly)));
             const bool write_j = third_law && j < N;
             const double weight = write_j ? 1.0 : 0.5;
             callback(i, j, as_vec3(dx), crossings, write_j, weight);

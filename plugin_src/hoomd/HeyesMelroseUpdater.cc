@@ -75,6 +75,13 @@ void HeyesMelroseUpdater::update(uint64_t timestep)
     Updater::update(timestep);
     if (!(m_dt > 0.0))
         throw std::runtime_error("HeyesMelrose: the time step dt is not set");
+    if (m_sysdef->isDomainDecomposed())
+        // An updater runs before the step's migration and ghost exchange, so its neighbour
+        // list can miss pairs with ghosts; measured: 2 ranks left positions 0.3 a apart from
+        // the serial run after 500 Brownian steps.
+        throw std::runtime_error(
+            "HeyesMelrose does not run under MPI domain decomposition yet: run the Brownian "
+            "stage on one rank (or with the embedded engine, confsusp brownian)");
     m_range.update([](double, double) { return 0.0; });
     m_nlist->compute(timestep);
 

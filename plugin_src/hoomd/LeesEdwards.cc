@@ -78,7 +78,9 @@ void LeesEdwards::integrateStepOne(uint64_t timestep)
     applyStrain(timestep + 1);
     const unsigned int n = m_group->getNumMembers();
     const Scalar dt = m_deltaT;
-    const BoxDim box = m_pdata->getBox();
+    // the global box: under MPI a crossing of the global y faces must happen here, where the
+    // velocity is shifted, not in the migration that follows (the domain box does not wrap)
+    const BoxDim box = m_pdata->getGlobalBox();
     const double jump = shearRate(timestep + 1) * double(m_pdata->getGlobalBox().getL().y);
         {
         ArrayHandle<Scalar4> h_pos(m_pdata->getPositions(),

@@ -70,6 +70,18 @@ pybind11::list PairForceBase::getStress()
     return out;
     }
 
+void PairForceBase::computeOnce(uint64_t timestep)
+    {
+    if (!m_have_result || m_last_step != timestep)
+        compute(timestep);
+    }
+
+pybind11::tuple PairForceBase::getTypeForce(const std::string& type_name) const
+    {
+    const Vec3& f = m_type_force.at(m_range.typeIndex(type_name));
+    return pybind11::make_tuple(f.x, f.y, f.z);
+    }
+
 pybind11::tuple PairForceBase::getGroupForce(std::shared_ptr<ParticleGroup> group)
     {
     const vec3<double> f = calcForceGroup(group);
@@ -82,6 +94,9 @@ void PairForceBase::begin(uint64_t timestep, const std::function<double(double, 
     m_nlist->compute(timestep);
     m_W.fill(0.0);
     m_n_pairs = 0;
+    m_type_force.assign(m_pdata->getNTypes(), Vec3 {});
+    m_last_step = timestep;
+    m_have_result = true;
         {
         ArrayHandle<Scalar4> h_force(m_force, access_location::host, access_mode::overwrite);
         ArrayHandle<Scalar4> h_torque(m_torque, access_location::host, access_mode::overwrite);
@@ -158,20 +173,52 @@ CommFlags LubricationForce::getRequestedCommFlags(uint64_t timestep)
     flags[comm_flag::velocity] = 1;
     flags[comm_flag::orientation] = 1;
     flags[comm_flag::diameter] = 1;
+    flags[comm_flag::tag] = 1; // to find the angular velocities of ghosts
     return flags;
+    }
+
+void LubricationForce::ghostAngularVelocities()
+    {
+    // HOOMD-blue 4.x does not send the angular momenta of ghost particles: every rank
+    // shares the spins of its local particles (O(N) data per step; enough for the few
+    // ranks of a workstation or a node), and each ghost looks its owner's up by tag.
+    const unsigned int n_local = m_pdata->getN();
+    const unsigned int n_ghost = m_pdata->getNGhosts();
+    MPI_Comm comm = m_exec_conf->getMPICommunicator();
+    const int n_ranks = int(m_exec_conf->getNRanks());
+    int mine = int(4 * n_local);
+    std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
+    MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    for (int r = 1; r < n_ranks; ++r)
+        offsets[r] = offsets[r - 1] + counts[r - 1];
+    std::vector<double> send(4 * size_t(n_local));
+    ArrayHandle<unsigned int> h_tag(m_pdata->getTags(), access_location::host, access_mode::read);
+    for (unsigned int k = 0; k < n_local; ++k)
+        {
+        send[4 * k] = double(h_tag.data[k]);
+        send[4 * k + 1] = m_omega[k].x;
+        send[4 * k + 2] = m_omega[k].y;
+        send[4 * k + 3] = m_omega[k].z;
+        }
+    std::vector<double> all(size_t(offsets[n_ranks - 1] + counts[n_ranks - 1]));
+    MPI_Allgatherv(send.data(),
+                   mine,
+                   MPI_DOUBLE,
+                   all.data(),
+                   counts.data(),
+                   offsets.data(),
+                   MPI_DOUBLE,
+                   comm);
+    m_omega_by_tag.assign(size_t(m_pdata->getMaximumTag()) + 1, Vec3 {});
+    for (size_t k = 0; k + 3 < all.size(); k += 4)
+        m_omega_by_tag[size_t(all[k])] = Vec3 {all[k + 1], all[k + 2], all[k + 3]};
+    for (unsigned int k = n_local; k < n_local + n_ghost; ++k)
+        m_omega[k] = m_omega_by_tag[h_tag.data[k]];
     }
 #endif
 
 void LubricationForce::computeForces(uint64_t timestep)
     {
-    if (m_sysdef->isDomainDecomposed())
-        {
-        // Ghost particles carry no angular momentum in HOOMD-blue 4.x, so the rotational
-        // part of the pair lubrication cannot be evaluated across domain boundaries.
-        throw std::runtime_error(
-            "confsusp.Lubrication does not support MPI domain decomposition: HOOMD-blue "
-            "does not communicate the angular momenta of ghost particles");
-        }
     const ::confsusp::LubricationParams lub = m_lub;
     begin(timestep,
           [lub](double a, double b)
@@ -205,6 +252,10 @@ void LubricationForce::computeForces(uint64_t timestep)
         m_omega[k] = angular_velocity(h_q.data[k], h_p.data[k], h_I.data[k]);
         m_radius[k] = 0.5 * double(h_d.data[k]);
         }
+#ifdef ENABLE_MPI
+    if (m_sysdef->isDomainDecomposed())
+        ghostAngularVelocities();
+#endif
     // the species-pair constants once per step (the embedded engine's fast kernel; the
     // same arithmetic as pair_interaction), or the core's function for polydisperse systems
     const ::confsusp::PairTypeTable table(m_radius.data(), n_all, lub, true);
@@ -260,6 +311,7 @@ void LubricationForce::computeForces(uint64_t timestep)
             if (!res.lubricated)
                 return;
             const Vec3& f = res.force_hydro_i;
+            m_type_force[ti] += f;
             h_force.data[i].x += Scalar(f.x);
             h_force.data[i].y += Scalar(f.y);
             h_force.data[i].z += Scalar(f.z);
@@ -269,6 +321,7 @@ void LubricationForce::computeForces(uint64_t timestep)
             add_half_virial(h_virial.data, pitch, i, r_ij, f);
             if (write_j)
                 {
+                m_type_force[tj] -= f;
                 h_force.data[j].x -= Scalar(f.x);
                 h_force.data[j].y -= Scalar(f.y);
                 h_force.data[j].z -= Scalar(f.z);
@@ -282,6 +335,7 @@ void LubricationForce::computeForces(uint64_t timestep)
         });
     reduce_tensor(m_sysdef, m_W.data(), 9);
     reduce_tensor(m_sysdef, &n_pairs, 1);
+    reduce_tensor(m_sysdef, &m_type_force[0].x, int(3 * m_type_force.size()));
     m_n_pairs = static_cast<unsigned long>(std::lround(n_pairs));
     }
 
@@ -380,6 +434,7 @@ void ContactForce::computeForces(uint64_t timestep)
             const Vec3& f = res.force_contact_i;
             const double e_half
                 = 0.5 * ::confsusp::contact_energy(con, res.overlap, a_i * a_j / (a_i + a_j));
+            m_type_force[ti] += f;
             h_force.data[i].x += Scalar(f.x);
             h_force.data[i].y += Scalar(f.y);
             h_force.data[i].z += Scalar(f.z);
@@ -387,6 +442,7 @@ void ContactForce::computeForces(uint64_t timestep)
             add_half_virial(h_virial.data, pitch, i, r_ij, f);
             if (write_j)
                 {
+                m_type_force[tj] -= f;
                 h_force.data[j].x -= Scalar(f.x);
                 h_force.data[j].y -= Scalar(f.y);
                 h_force.data[j].z -= Scalar(f.z);
@@ -410,6 +466,7 @@ void ContactForce::computeForces(uint64_t timestep)
                       MPI_MAX,
                       m_exec_conf->getMPICommunicator());
 #endif
+    reduce_tensor(m_sysdef, &m_type_force[0].x, int(3 * m_type_force.size()));
     m_n_pairs = static_cast<unsigned long>(std::lround(n_pairs));
     }
 
@@ -427,6 +484,8 @@ void export_PairForces(pybind11::module& m)
         .def("getRCut", &PairForceBase::getRCut)
         .def("getVirialTensor", &PairForceBase::getVirialTensor)
         .def("getGroupForce", &PairForceBase::getGroupForce)
+        .def("getTypeForce", &PairForceBase::getTypeForce)
+        .def("computeOnce", &PairForceBase::computeOnce)
         .def("getNPairs", &PairForceBase::getNPairs)
         .def_property("volume", &PairForceBase::getVolume, &PairForceBase::setVolume)
         .def("getStress", &PairForceBase::getStress);

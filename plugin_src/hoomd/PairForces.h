@@ -44,6 +44,15 @@ class PYBIND11_EXPORT PairForceBase : public ForceCompute
     /// Sum of the forces on the particles of a group (e.g. a wall).
     pybind11::tuple getGroupForce(std::shared_ptr<ParticleGroup> group);
 
+    /// Sum of the forces on the particles of a type in the last evaluation (all ranks).
+    pybind11::tuple getTypeForce(const std::string& type_name) const;
+
+    /// Evaluate unless this step has been evaluated already. HOOMD-blue's compute() also
+    /// re-evaluates after particles were reordered (under MPI, after every migration), at
+    /// the full-step velocities; the totals of the step's own evaluation (at the
+    /// half-step velocities, the ones that moved the particles) are kept instead.
+    void computeOnce(uint64_t timestep);
+
     unsigned long getNPairs() const
         {
         return m_n_pairs;
@@ -65,6 +74,9 @@ class PYBIND11_EXPORT PairForceBase : public ForceCompute
     std::shared_ptr<md::NeighborList> m_nlist;
     TypePairRange m_range;
     std::array<double, 9> m_W {};
+    std::vector<::confsusp::Vec3> m_type_force; // total force per particle type
+    uint64_t m_last_step = 0;
+    bool m_have_result = false;
     unsigned long m_n_pairs = 0; // pairs that interacted in the last evaluation
 
     /// Zero the output arrays and the totals; refresh the cut-off and the list.
@@ -120,6 +132,10 @@ class PYBIND11_EXPORT LubricationForce : public PairForceBase
     ::confsusp::LubricationParams m_lub;
     double m_image_shear_rate = 0.0;
     std::vector<::confsusp::Vec3> m_omega; // space-frame angular velocities of this step
+#ifdef ENABLE_MPI
+    std::vector<::confsusp::Vec3> m_omega_by_tag; // every particle's, under MPI
+    void ghostAngularVelocities();
+#endif
     };
 
 /// Repulsive contact (Hookean or Hertzian) between overlapping spheres.

@@ -91,7 +91,9 @@ class _PairForce(hoomd.md.force.Force):
         super()._setattr_param(attr, value)
 
     def _update(self):
-        self._cpp_obj.compute(self._simulation.timestep)
+        # the step's own evaluation (HOOMD-blue's compute() would redo it, at the full-step
+        # velocities, after particles were reordered, e.g. by an MPI migration)
+        self._cpp_obj.computeOnce(self._simulation.timestep)
 
     @log(category="sequence", requires_run=True)
     def virial_tensor(self):
@@ -126,9 +128,21 @@ class _PairForce(hoomd.md.force.Force):
         Returns:
             tuple[float, float, float]: the summed force [force].
         """
-        self._update()
+        self._cpp_obj.compute(self._simulation.timestep)  # per-particle forces, current order
         group = self._simulation.state._get_group(filter)
         return self._cpp_obj.getGroupForce(group)
+
+    def type_force(self, type_name):
+        """Total force of this interaction on the particles of a type, last evaluation.
+
+        Args:
+            type_name (str): a particle type (e.g. ``"wall_top"``).
+
+        Returns:
+            tuple[float, float, float]: the summed force over all ranks [force].
+        """
+        self._update()
+        return self._cpp_obj.getTypeForce(type_name)
 
     def r_cut(self, type_a, type_b):
         """Cut-off requested from the neighbor list for a type pair [length]."""
@@ -182,8 +196,10 @@ class Lubrication(_PairForce):
     spheres a moment of inertia (``particles.moment_inertia``) and integrate their
     rotational degrees of freedom (``integrate_rotational_dof=True``).
 
-    MPI domain decomposition is not supported (HOOMD-blue does not send the angular
-    momenta of ghost particles).
+    Under MPI domain decomposition the ranks share the angular velocities of their
+    particles every step (HOOMD-blue 4.x does not send ghost angular momenta), O(N) data
+    per rank and step: fine for the few ranks of a workstation or a node. Ghosts sent
+    across a sheared y boundary carry the image velocity jump.
 
     Example::
 

@@ -1,0 +1,106 @@
+"""The HOOMD-blue component under MPI domain decomposition gives the serial run's trajectory.
+
+``mpi_run.py`` runs a cell serially and under ``mpirun -n 2`` and ``-n 4`` (oversubscribed
+on a 2-core machine) for 1000 steps and saves the final state by particle tag and the
+logged stresses (every 100 steps, from a log writer inside the run):
+
+* confined: 80 bidisperse spheres between two walls of 144 particles each, lubricating
+  walls, top wall oscillating (``OscillatoryWall``), decompositions along z and x-z;
+* bulk: 120 bidisperse spheres in a sheared Lees-Edwards box (``LeesEdwards``), split
+  along y as well, so that ghosts cross the sheared boundary.
+
+Positions, velocities, angular momenta and stresses agree to round-off (measured 1e-15
+to 1e-12; tolerance 1e-10 of each array's largest entry). What makes this work: ghosts'
+angular velocities are shared by tag (HOOMD-blue 4.x does not send ghost angular
+momenta), a ghost sent across the sheared y boundary carries its image's velocity jump,
+``LeesEdwards`` wraps with the global box (so the velocity shift is applied where a
+particle crosses, not lost in the migration), and the logged totals are those of the
+step's own evaluation. ``HeyesMelrose`` refuses domain decomposition (checked).
+
+Skipped, with the reason shown, where HOOMD-blue (built with MPI), the component or
+``mpirun`` is not available.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hoomd_support import require_hoomd  # noqa: E402
+
+hoomd = require_hoomd()
+if not hoomd.version.mpi_enabled:
+    pytest.skip("HOOMD-blue was built without MPI", allow_module_level=True)
+MPIRUN = shutil.which("mpirun") or shutil.which("mpiexec")
+if MPIRUN is None:
+    pytest.skip("no mpirun or mpiexec on PATH", allow_module_level=True)
+
+SCRIPT = Path(__file__).with_name("mpi_run.py")
+STEPS = 1000
+SAME = 1e-10
+
+
+def _mpi_prefix(ranks):
+    cmd = [MPIRUN, "-n", str(ranks)]
+    version = subprocess.run([MPIRUN, "--version"], capture_output=True, text=True).stdout
+    if "Open MPI" in version or "OpenRTE" in version:
+        cmd.append("--oversubscribe")  # 4 ranks on fewer cores
+    return cmd
+
+
+def _env():
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    # Open MPI refuses to start as root unless told (containers, CI)
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    return env
+
+
+def _run(tmp, case, ranks=None, decomposition=None):
+    out = tmp / f"{case}_{ranks}_{decomposition}.npz"
+    cmd = [] if ranks is None else _mpi_prefix(ranks)
+    cmd += [sys.executable, str(SCRIPT), case, str(STEPS), str(out)]
+    if decomposition:
+        cmd += [str(v) for v in decomposition]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=_env())
+    assert res.returncode == 0, res.stderr[-3000:]
+    return np.load(out)
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("serial")
+    return {case: _run(tmp, case) for case in ("confined", "bulk")}
+
+
+@pytest.mark.parametrize(
+    "case, ranks, decomposition",
+    [("confined", 2, (1, 1, 2)), ("confined", 4, (2, 1, 2)),
+     ("bulk", 2, (1, 2, 1)), ("bulk", 4, (2, 2, 1))],
+)  # fmt: skip
+def test_domain_decomposition_gives_the_serial_trajectory(
+    serial, tmp_path, case, ranks, decomposition
+):
+    ref = serial[case]
+    got = _run(tmp_path, case, ranks, decomposition)
+    box = ref["box"]
+    d = got["position"] - ref["position"]
+    for axis in (0, 2):  # wraps in x or z may differ by a box length
+        d[:, axis] -= box[axis] * np.round(d[:, axis] / box[axis])
+    assert np.abs(d).max() < SAME * np.abs(ref["position"]).max()
+    for name in ("velocity", "angmom", "stresses"):
+        scale = np.abs(ref[name]).max()
+        assert np.abs(got[name] - ref[name]).max() < SAME * scale, name
+    if case == "bulk":
+        assert np.abs(ref["image"][:, 1]).sum() > 0  # spheres crossed the sheared faces
+
+
+def test_heyes_melrose_refuses_domain_decomposition(tmp_path):
+    cmd = _mpi_prefix(2) + [sys.executable, str(SCRIPT), "brownian", "10",
+                            str(tmp_path / "bd.npz")]  # fmt: skip
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=_env())
+    assert res.returncode != 0
+    assert "HeyesMelrose does not run under MPI domain decomposition" in res.stderr
