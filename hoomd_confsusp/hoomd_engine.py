@@ -306,6 +306,8 @@ def build_simulation(
     orientations=None,
     lees_edwards: LeesEdwardsDrive | None = None,
     domain_decomposition=None,
+    timestep: int = 0,
+    t0_step: int | None = None,
 ):
     """A ``hoomd.Simulation`` of the lubrication-repulsion model.
 
@@ -341,6 +343,8 @@ def build_simulation(
             ``hoomd.confsusp.methods.LeesEdwards``.
         domain_decomposition: ranks along (x, y, z) under MPI (``None`` entries or None:
             HOOMD-blue's choice), passed to ``create_state_from_snapshot``.
+        timestep: the simulation's first step (a resumed run's).
+        t0_step: step at which the drives' time is 0 (None: the first step of the run).
 
     Returns:
         :class:`HoomdRun`.
@@ -366,6 +370,7 @@ def build_simulation(
         orientations,
     )
     sim = hoomd.Simulation(device=device or hoomd.device.CPU(), seed=seed)
+    sim.timestep = int(timestep)
     if domain_decomposition is None:
         sim.create_state_from_snapshot(snap)
     else:
@@ -414,6 +419,7 @@ def build_simulation(
         le_method = hoomd.confsusp.methods.LeesEdwards(
             filter=hoomd.filter.All(),
             initial_strain=box.strain,
+            t0_step=t0_step,
             strain_amplitude=_validate.finite("lees_edwards.strain_amplitude",
                                               drive.strain_amplitude),
             omega=_validate.finite("lees_edwards.omega", drive.omega),
@@ -436,6 +442,7 @@ def build_simulation(
                 omega=wall_drive.omega,
                 shear_rate=wall_drive.shear_rate,
                 weight=weight,
+                t0_step=t0_step,
             )
             methods.append(method)
             return method
@@ -573,3 +580,188 @@ def add_gsd_writer(run: HoomdRun, filename: str, period: int, logger=None, mode:
     writer.write_diameter = True
     run.simulation.operations.writers.append(writer)
     return writer
+
+
+def _cell_particles(sim_cell, spec):
+    """Positions, radii, types, velocities of a ShearCell's spheres and wall particles."""
+    c = sim_cell.cell
+    pos, rad, tid, vel = [c.positions], [c.radii], [c.typeid], [sim_cell.velocities]
+    if not spec.bulk:
+        wall_v = sim_cell.wall_velocities(0.0)
+        for side, w in enumerate(c.walls):
+            pos.append(w.positions(0.0))
+            rad.append(np.full(w.n, w.radius))
+            tid.append(np.full(w.n, c.types.index(w.type_name)))
+            vel.append(np.tile([wall_v[side], 0.0, 0.0], (w.n, 1)))
+    return np.vstack(pos), np.concatenate(rad), np.concatenate(tid), np.vstack(vel)
+
+
+def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=None) -> dict:
+    """Run (or resume) one shear-cell simulation in HOOMD-blue: the workflow's HOOMD engine.
+
+    The same signature and products as :func:`hoomd_confsusp.shear.run_shear`
+    (``trajectory.gsd``, ``log.gsd`` with the same log names, ``summary.json`` with the
+    same rheology keys), so a signac study runs its shear jobs on HOOMD-blue with
+    ``CONFSUSP_SHEAR_ENGINE=hoomd_confsusp.hoomd_engine:run_shear``. HOOMD-blue
+    integrates the seed's model only: an :class:`~hoomd_confsusp.models.Inertial`
+    integrator without one-body drag (``self_drag=0``), walls of particles or a bulk
+    Lees-Edwards box, shear along x. The cell, its start and the time step are the
+    embedded engine's (:class:`~hoomd_confsusp.shear.ShearCell`). Resumable: a
+    checkpoint (``checkpoint.gsd``, the last frame only) is written with every
+    trajectory frame; a resumed run appends to the logs.
+
+    The logged stresses are those of each step's force evaluation, at the half-step
+    velocities (the embedded engine re-evaluates at the full-step ones; the two differ
+    by O(dt), under 1 % at the default step, see ``tests/hoomd``).
+
+    Args:
+        spec: the state point (:class:`~hoomd_confsusp.models.ShearCellSpec`).
+        out_dir: the run's folder.
+        progress: print the progress per frame.
+        max_wall_time: stop cleanly (resumable) after about this many seconds.
+        threads: ignored (HOOMD-blue's CPU build runs one thread per rank).
+
+    Returns:
+        The summary dict (also written to ``summary.json``).
+
+    Raises:
+        ValueError: for a model HOOMD-blue does not carry (overdamped, one-body drag,
+            smooth walls, a shear direction other than x) or a folder of another run.
+    """
+    import json
+    import pathlib
+    import sys
+    import time
+
+    import gsd.hoomd
+
+    from hoomd_confsusp.io import atomic_write_json
+    from hoomd_confsusp.models import Inertial, OscillatoryShear
+    from hoomd_confsusp.shear import ShearCell
+    from hoomd_confsusp.shear.run import rheology_summary
+    from hoomd_confsusp.shear.sampling import _read_log
+
+    del threads
+    integ, p = spec.integrator, spec.protocol
+    if not isinstance(integ, Inertial) or integ.self_drag != 0.0:
+        raise ValueError(
+            "the HOOMD engine integrates the seed's inertial model without one-body drag: "
+            "use integrator=Inertial(self_drag=0.0), or the embedded engine "
+            "(unset CONFSUSP_SHEAR_ENGINE) for overdamped or drag runs"
+        )
+    if getattr(p, "direction", 0.0) != 0.0:
+        raise ValueError("the HOOMD engine shears along x only (protocol.direction = 0)")
+    hoomd = _import_hoomd()
+    t_wall0, t_cpu0 = time.perf_counter(), time.process_time()
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    spec_path = out / "spec.json"
+    if spec_path.exists() and json.loads(spec_path.read_text()) != spec.to_dict():
+        raise ValueError(f"{out}: holds a run of a different state point; use another folder")
+    emb = ShearCell(spec)
+    if not spec.bulk and not emb.cell.walls:
+        raise ValueError("the HOOMD engine needs walls of particles (smooth walls are not in it)")
+    if not spec_path.exists():
+        atomic_write_json(spec_path, spec.to_dict())
+    pos, rad, tid, vel = _cell_particles(emb, spec)
+    dt = emb.dt_inertial
+    oscillatory = isinstance(p, OscillatoryShear)
+    gamma0 = p.gamma0 if oscillatory else 0.0
+    omega = p.omega if oscillatory else 0.0
+    rate = 0.0 if oscillatory else emb.strain_rate(0.0)
+    both = p.moving == "both"
+    drive = lees = None
+    if spec.bulk:
+        lees = LeesEdwardsDrive(strain_amplitude=gamma0, omega=omega, shear_rate=rate)
+    else:
+        drive = WallDrive(gap=emb.cell.H, strain_amplitude=gamma0, omega=omega,
+                          shear_rate=rate, top_weight=0.5 if both else 1.0,
+                          bottom_weight=-0.5 if both else 0.0)  # fmt: skip
+    ckpt = out / "checkpoint.gsd"
+    start = 0
+    if ckpt.exists():
+        with gsd.hoomd.open(str(ckpt), "r") as f:
+            frame = f[-1]
+        start = int(frame.configuration.step)
+    run = build_simulation(
+        pos, rad, emb.box_at(0.0) if spec.bulk else emb.cell.box, lubrication=spec.lubrication,
+        contact=spec.contact, velocities=vel,
+        angular_velocities=np.vstack([emb.omegas, np.zeros((len(pos) - emb.n, 3))]),
+        typeid=tid, type_names=emb.cell.types,
+        wall_drive=drive, lees_edwards=lees, dt=dt, density=integ.stokes_number,
+        volume=emb.cell.stress_volume, wall_lubrication=spec.wall.lubrication, timestep=start,
+        t0_step=0,
+    )  # fmt: skip
+    sim = run.simulation
+    if start:
+        # the dynamic state from the checkpoint, the rest (diameters, masses, inertia) as
+        # built: HOOMD-blue's truncated GSD frames do not hold the diameters
+        snap = sim.state.get_snapshot()
+        if snap.communicator.rank == 0:
+            part = snap.particles
+            if frame.particles.N != part.N:
+                raise ValueError(f"{ckpt}: {frame.particles.N} particles, the state point "
+                                 f"has {part.N}; move the folder aside to start over")  # fmt: skip
+            part.position[:] = frame.particles.position
+            part.velocity[:] = frame.particles.velocity
+            part.orientation[:] = frame.particles.orientation
+            part.angmom[:] = frame.particles.angmom
+            part.image[:] = frame.particles.image
+        sim.state.set_snapshot(snap)
+    period = p.period if oscillatory else 1.0
+    total_steps = int(round(p.duration / dt))
+    frame_period = max(1, round(period / spec.frames_per_cycle / dt))
+    sample_period = max(1, round(period / spec.samples_per_cycle / dt))
+    y0, y1 = emb.cell.y_surfaces if not spec.bulk else (None, None)
+    logger = make_logger(run, wall_bottom_y=y0, wall_top_y=y1)
+    sim.run(0)
+    traj, logf = out / "trajectory.gsd", out / "log.gsd"
+    if not start:  # HOOMD-blue's writers never write the initial state: write it here
+        hoomd.write.GSD.write(sim.state, str(logf), filter=hoomd.filter.Null(), logger=logger)
+        hoomd.write.GSD.write(sim.state, str(traj), logger=logger)
+    writers = [
+        hoomd.write.GSD(trigger=hoomd.trigger.Periodic(sample_period), filename=str(logf),
+                        filter=hoomd.filter.Null(), mode="ab", logger=logger),
+        hoomd.write.GSD(trigger=hoomd.trigger.Periodic(frame_period), filename=str(traj),
+                        mode="ab", logger=logger, dynamic=["property", "momentum"]),
+        hoomd.write.GSD(trigger=hoomd.trigger.Periodic(frame_period), filename=str(ckpt),
+                        mode="wb", truncate=True, dynamic=["property", "momentum"]),
+    ]  # fmt: skip
+    sim.operations.writers.extend(writers)
+    stopped = False
+    while sim.timestep < total_steps:
+        sim.run(min(frame_period, total_steps - sim.timestep))
+        if progress and sim.device.communicator.rank == 0:
+            print(f"hoomd engine: step {sim.timestep} of {total_steps}", file=sys.stderr)
+        if max_wall_time is not None and time.perf_counter() - t_wall0 > max_wall_time:
+            stopped = sim.timestep < total_steps
+            break
+    for w in writers:
+        w.flush()
+    completed = not stopped and sim.timestep >= total_steps
+    summary = {
+        "spec": spec.to_dict(),
+        "engine": f"HOOMD-blue {hoomd.version.version} (hoomd.confsusp)",
+        "self_drag": 0.0,
+        "completed": completed,
+        "n_particles": emb.n,
+        "n_wall_particles": int(sum(w.n for w in emb.cell.walls)),
+        "phi": emb.cell.phi,
+        "H": emb.cell.H,
+        "steps": int(sim.timestep),
+        "time": float(sim.timestep * dt),
+        "wall_time_s": time.perf_counter() - t_wall0,
+        "cpu_time_s": time.process_time() - t_cpu0,
+        "mpi_ranks": sim.device.communicator.num_ranks,
+    }
+    if completed and sim.device.communicator.rank == 0:
+        log = _read_log(logf)
+        n = len(log["time"])
+        for suffix in ("_drag", "_wall"):  # parts the HOOMD engine has no term for
+            log.setdefault("stress_xy" + suffix, np.zeros(n))
+        summary["overlap_mean"] = float(np.mean(log["overlap_mean"]))
+        summary["overlap_max"] = float(np.max(log["overlap_max"]))
+        summary.update(rheology_summary(spec, log))
+    if sim.device.communicator.rank == 0:
+        atomic_write_json(out / "summary.json", summary)
+    return summary
