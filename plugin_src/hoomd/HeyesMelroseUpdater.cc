@@ -19,7 +19,36 @@ HeyesMelroseUpdater::HeyesMelroseUpdater(std::shared_ptr<SystemDefinition> sysde
                                          std::shared_ptr<md::NeighborList> nlist)
     : Updater(sysdef, trigger), m_nlist(nlist), m_range(sysdef, nlist)
     {
+#ifdef ENABLE_MPI
+    if (m_sysdef->isDomainDecomposed())
+        {
+        m_comm = m_sysdef->getCommunicator().lock();
+        if (m_comm)
+            m_comm->getCommFlagsRequestSignal()
+                .connect<HeyesMelroseUpdater, &HeyesMelroseUpdater::requestedCommFlags>(this);
+        }
+#endif
     }
+
+HeyesMelroseUpdater::~HeyesMelroseUpdater()
+    {
+#ifdef ENABLE_MPI
+    if (m_comm)
+        m_comm->getCommFlagsRequestSignal()
+            .disconnect<HeyesMelroseUpdater, &HeyesMelroseUpdater::requestedCommFlags>(this);
+#endif
+    }
+
+#ifdef ENABLE_MPI
+CommFlags HeyesMelroseUpdater::requestedCommFlags(uint64_t)
+    {
+    CommFlags flags(0);
+    flags[comm_flag::position] = 1;
+    flags[comm_flag::diameter] = 1; // the radii of ghosts
+    flags[comm_flag::tag] = 1;
+    return flags;
+    }
+#endif
 
 void HeyesMelroseUpdater::setViscosity(double v)
     {
@@ -75,13 +104,6 @@ void HeyesMelroseUpdater::update(uint64_t timestep)
     Updater::update(timestep);
     if (!(m_dt > 0.0))
         throw std::runtime_error("HeyesMelrose: the time step dt is not set");
-    if (m_sysdef->isDomainDecomposed())
-        // An updater runs before the step's migration and ghost exchange, so its neighbour
-        // list can miss pairs with ghosts; measured: 2 ranks left positions 0.3 a apart from
-        // the serial run after 500 Brownian steps.
-        throw std::runtime_error(
-            "HeyesMelrose does not run under MPI domain decomposition yet: run the Brownian "
-            "stage on one rank (or with the embedded engine, confsusp brownian)");
     m_range.update([](double, double) { return 0.0; });
     m_nlist->compute(timestep);
 

@@ -30,7 +30,7 @@ class PYBIND11_EXPORT HeyesMelroseUpdater : public Updater
     HeyesMelroseUpdater(std::shared_ptr<SystemDefinition> sysdef,
                         std::shared_ptr<Trigger> trigger,
                         std::shared_ptr<md::NeighborList> nlist);
-    ~HeyesMelroseUpdater() override = default;
+    ~HeyesMelroseUpdater() override;
 
     void update(uint64_t timestep) override;
 
@@ -73,6 +73,11 @@ class PYBIND11_EXPORT HeyesMelroseUpdater : public Updater
         }
 
     private:
+#ifdef ENABLE_MPI
+    /// Ghost fields the rule reads (an updater is not asked by the integrator).
+    CommFlags requestedCommFlags(uint64_t timestep);
+    std::shared_ptr<Communicator> m_comm;
+#endif
     std::shared_ptr<md::NeighborList> m_nlist;
     TypePairRange m_range;
     double m_viscosity = 1.0;

@@ -15,7 +15,10 @@ angular velocities are shared by tag (HOOMD-blue 4.x does not send ghost angular
 momenta), a ghost sent across the sheared y boundary carries its image's velocity jump,
 ``LeesEdwards`` wraps with the global box (so the velocity shift is applied where a
 particle crosses, not lost in the migration), and the logged totals are those of the
-step's own evaluation. ``HeyesMelrose`` refuses domain decomposition (checked).
+step's own evaluation. Brownian dynamics with ``HeyesMelrose`` (150 overlapping
+bidisperse spheres, 1000 steps) also matches: the updater asks for the ghosts' radii,
+which HOOMD-blue sends only on request (without them 55 of 150 spheres were off after one
+step).
 
 Skipped, with the reason shown, where HOOMD-blue (built with MPI), the component or
 ``mpirun`` is not available.
@@ -73,7 +76,7 @@ def _run(tmp, case, ranks=None, decomposition=None):
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("serial")
-    return {case: _run(tmp, case) for case in ("confined", "bulk")}
+    return {case: _run(tmp, case) for case in ("confined", "bulk", "brownian")}
 
 
 @pytest.mark.parametrize(
@@ -98,9 +101,15 @@ def test_domain_decomposition_gives_the_serial_trajectory(
         assert np.abs(ref["image"][:, 1]).sum() > 0  # spheres crossed the sheared faces
 
 
-def test_heyes_melrose_refuses_domain_decomposition(tmp_path):
-    cmd = _mpi_prefix(2) + [sys.executable, str(SCRIPT), "brownian", "10",
-                            str(tmp_path / "bd.npz")]  # fmt: skip
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=_env())
-    assert res.returncode != 0
-    assert "HeyesMelrose does not run under MPI domain decomposition" in res.stderr
+@pytest.mark.parametrize("ranks, decomposition", [(2, (1, 1, 2)), (4, (1, 2, 2))])
+def test_heyes_melrose_under_domain_decomposition(serial, tmp_path, ranks, decomposition):
+    # Brownian steps (random forces keyed by particle tag) and the Heyes-Melrose rule on
+    # overlapping spheres: the rule reads the radii of ghosts, which the updater requests
+    ref = serial["brownian"]
+    got = _run(tmp_path, "brownian", ranks, decomposition)
+    box = ref["box"]
+    d = got["position"] - ref["position"]
+    d -= box[:3] * np.round(d / box[:3])
+    assert np.abs(d).max() < SAME * np.abs(ref["position"]).max()
+    scale = np.abs(ref["stresses"]).max()
+    assert np.abs(got["stresses"] - ref["stresses"]).max() < SAME * scale
