@@ -39,7 +39,8 @@ def spec_for(case: str, n: int) -> ShearCellSpec:
     box = box_for_volume_fraction(np.ones(n), 0.52, gap=10.0)
     return ShearCellSpec(gap=5.0, phi=0.52, Lx=box.Lx, Lz=box.Lz,
                          wall=Wall(particle_diameter=0.2, lubrication=False),
-                         protocol=OscillatoryShear(gamma0=1.0, cycles=1e6), integrator=integ)  # fmt: skip
+                         protocol=OscillatoryShear(gamma0=1.0, cycles=1e6),
+                         integrator=integ)  # fmt: skip
 
 
 def hoomd_run(emb: ShearCell, sp: ShearCellSpec):
@@ -110,10 +111,10 @@ def main() -> None:
                          f"{h_wall:.3g}", f"{h_wall / e_wall:.2f}", f"{e_cpu:.3g}",
                          f"{h_cpu:.3g}", f"{peak_memory_mib():.0f}",
                          f"{os.getloadavg()[0]:.2f}"])  # fmt: skip
+    version = hoomd_engine._import_hoomd().version.version
     print_table(["case", "N", "walls", "dt", "embedded ms", "HOOMD ms", "ratio",
                  "emb CPU ms", "HOOMD CPU ms", "peak MiB", "load"], rows,
-                f"ms per step, one thread; HOOMD-blue {hoomd_engine._import_hoomd().version.version}"
-                f"\nmachine: {machine()}")  # fmt: skip
+                f"ms per step, one thread; HOOMD-blue {version}\nmachine: {machine()}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -69,7 +69,9 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[500, 1000, 2000])
     parser.add_argument("--phi", type=float, default=0.50)
     parser.add_argument("--steps", type=int, default=20)
-    parser.add_argument("--solver", default="auto", choices=["auto", "cholesky", "reused_cholesky", "cg"])
+    parser.add_argument(
+        "--solver", default="auto", choices=["auto", "cholesky", "reused_cholesky", "cg"]
+    )
     args = parser.parse_args()
     rows = []
     for n in args.sizes:

@@ -232,7 +232,8 @@ MEDIUM_SMOOTH_GAPS = tuple(2.0 + 0.25 * k for k in range(13))
 SMOOTH_LUBRICATING_WALL = Wall("smooth", lubrication=True)
 
 
-def medium_smooth_walls(replicas: int = 1, **medium_kwargs) -> list[ShearCellSpec]:
+def medium_smooth_walls(replicas: int = 1, gaps: Iterable[float] = None,
+                        **medium_kwargs) -> list[ShearCellSpec]:  # fmt: skip
     """The medium study's phi = 0.52 series between smooth lubricating walls.
 
     A control series for the medium study: the seed's walls of fixed 0.1-diameter
@@ -245,6 +246,8 @@ def medium_smooth_walls(replicas: int = 1, **medium_kwargs) -> list[ShearCellSpe
 
     Args:
         replicas: replicas per gap (and of the bulk job).
+        gaps: H/2a of the series (default :data:`MEDIUM_SMOOTH_GAPS`; e.g. larger gaps to
+            follow the approach to the bulk).
         **medium_kwargs: passed to :func:`medium_study` (``L``, ``bulk_L``, ``cycles``,
             ``self_drag``, ``max_step``).
 
@@ -257,7 +260,8 @@ def medium_smooth_walls(replicas: int = 1, **medium_kwargs) -> list[ShearCellSpe
     # the bulk jobs are the medium study's own (same state point, so a finished one can
     # be copied over): a bulk box has no walls, and the series ignores the wall model
     bulk = [s for s in medium if s.bulk and s.phi == smooth.phi and s.species == smooth.species]
-    return _sweep(smooth, MEDIUM_SMOOTH_GAPS, replicas, None) + bulk
+    gaps = MEDIUM_SMOOTH_GAPS if gaps is None else tuple(float(g) for g in gaps)
+    return _sweep(smooth, gaps, replicas, None) + bulk
 
 
 # ----------------------------------------------------------------------------------------

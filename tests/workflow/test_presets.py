@@ -95,3 +95,13 @@ def test_smooth_wall_control_series_differs_from_medium_only_in_the_wall():
     (bulk,) = [s for s in smooth if s.bulk]
     assert _key(bulk) in medium
     assert bulk.phi == 0.52 and len(bulk.species) == 1
+
+
+def test_smooth_wall_series_takes_other_gaps():
+    # the approach to the bulk: larger gaps, the same walls and the same bulk reference
+    ext = presets.get_preset("medium_smooth_walls", gaps=(5.5, 6, 7, 8))
+    confined = [s for s in ext if not s.bulk]
+    assert sorted(s.gap for s in confined) == [5.5, 6.0, 7.0, 8.0]
+    assert all(s.wall.kind == "smooth" for s in confined)
+    base = {_key(s) for s in presets.get_preset("medium_smooth_walls") if s.bulk}
+    assert {_key(s) for s in ext if s.bulk} == base
