@@ -484,7 +484,32 @@ def open_trajectory(path):
             "diameters= to the reader",
             stacklevel=2,
         )
+    _fill_late_log_keys(traj)
     return traj
+
+
+def _fill_late_log_keys(traj) -> None:
+    """Let frames read that lack a log quantity which only later frames hold.
+
+    gsd gives a frame without a log chunk the value of frame 0, and raises KeyError where
+    frame 0 lacks it too: a run resumed by a newer version that logs one more quantity
+    (e.g. ``stress_zy_hydro``) leaves such a file. Those frames get NaN for it (not
+    logged then) instead.
+    """
+    import numpy as np
+
+    try:
+        first = traj[0]
+        initial = traj._initial_frame  # gsd's cache of frame 0, which it falls back to
+    except (AttributeError, KeyError, IndexError):
+        return
+    if initial is None:
+        return
+    for name in traj.file.find_matching_chunk_names("log/"):
+        key = name[4:]
+        if key not in initial.log:
+            initial.log[key] = np.array([np.nan])
+    del first
 
 
 def read_frame(path, index: int = -1, **overrides) -> Configuration:

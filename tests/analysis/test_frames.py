@@ -124,3 +124,28 @@ def test_padded_box_keeps_y_images_out_of_range():
     assert box.periodic.all()
     with pytest.raises(ValueError, match="half the periodic box"):
         padded_freud_box(p, BOX, 10.0)
+
+
+def test_frames_before_a_log_quantity_appeared_read_as_nan(tmp_path):
+    # a run resumed by a newer version that logs one more quantity: frames 0-1 lack it,
+    # frame 2 has it (plain gsd raises KeyError on frame 1)
+    path = tmp_path / "mixed.gsd"
+    with gsd.hoomd.open(str(path), "w") as f:
+        for k in range(3):
+            fr = gsd.hoomd.Frame()
+            fr.configuration.step = k
+            fr.configuration.box = [10, 10, 10, 0, 0, 0]
+            fr.particles.N = 1
+            fr.particles.position = [[0.0, 0.0, 0.0]]
+            fr.particles.diameter = [2.0]
+            fr.log["confsusp/stress_xy"] = np.array([float(k)])
+            if k == 2:
+                fr.log["confsusp/stress_zy_hydro"] = np.array([5.0])
+            f.append(fr)
+    traj = open_trajectory(path)
+    try:
+        assert np.isnan(traj[1].log["confsusp/stress_zy_hydro"][0])
+        assert traj[2].log["confsusp/stress_zy_hydro"][0] == 5.0
+        assert traj[1].log["confsusp/stress_xy"][0] == 1.0
+    finally:
+        traj.close()
