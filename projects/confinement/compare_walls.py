@@ -57,6 +57,10 @@ def _fmt(value: float, err: float = math.nan) -> str:
     return f"{value:.3g}" if not (math.isfinite(err) and err > 0) else f"{value:.3g} +- {err:.2g}"
 
 
+#: interlayer spacing of close-packed (hcp/fcc) sphere layers, in diameters
+CLOSE_PACKED_SPACING = math.sqrt(2.0 / 3.0)
+
+
 def markdown_table(rough: dict, smooth: dict) -> str:
     gaps = sorted(set(rough) & set(smooth))
     head = "| H/2a | " + " | ".join(f"{g:g}" for g in gaps) + " |"
@@ -116,11 +120,26 @@ def draw(rough: dict, smooth: dict, path: str) -> None:
     axes[1].set_ylim(0, 1.1 * top)
     axes[1].axhline(1.0, color="0.6", lw=0.8)
     axes[2].set_ylabel("contact share of |eta*|")
+    top_gap = max(max(rough), max(smooth))
     for ax in axes:
         ax.set_xlabel("H / 2a")
-        for g in range(2, 7):
+        for g in range(2, int(top_gap) + 1):  # n square layers fit (H/2a = n)
             ax.axvline(g, color="0.9", lw=0.8, zorder=0)
-    axes[0].legend(fontsize=7)
+    # n close-packed layers (spacing sqrt(2/3) diameters) fit between smooth walls at
+    # H/2a = 1 + sqrt(2/3) (n - 1): marked on the viscosity panel
+    n_max = int((top_gap - 1) / CLOSE_PACKED_SPACING) + 1
+    for n in range(2, n_max + 1):
+        axes[0].axvline(
+            1 + CLOSE_PACKED_SPACING * (n - 1),
+            color="C3",
+            lw=0.7,
+            ls=":",
+            zorder=0,
+            label="n close-packed layers fit" if n == 2 else None,
+        )
+    lo, hi = axes[0].get_ylim()
+    axes[0].set_ylim(lo / 6, hi)  # room for the legend under the data
+    axes[0].legend(fontsize=6, loc="lower right", ncol=2)
     axes[1].legend(fontsize=7)
     fig.suptitle("phi = 0.52, 16a walls, 10 cycles, last one analysed")
     fig.tight_layout()
