@@ -661,7 +661,9 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
     emb = ShearCell(spec)
     if not spec.bulk and not emb.cell.walls:
         raise ValueError("the HOOMD engine needs walls of particles (smooth walls are not in it)")
-    if not spec_path.exists():
+    from hoomd_confsusp.workflow.operations import launched_rank
+
+    if not spec_path.exists() and launched_rank() == 0:
         atomic_write_json(spec_path, spec.to_dict())
     pos, rad, tid, vel = _cell_particles(emb, spec)
     dt = emb.dt_inertial

@@ -273,6 +273,24 @@ def _write_cell(path: str, cell) -> int:
     return int(sum(w.n for w in cell.walls))
 
 
+#: environment variables in which MPI launchers (Open MPI, MPICH/PMI, PMIx, Slurm) give
+#: a process its rank
+MPI_RANK_VARIABLES = ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK", "SLURM_PROCID")
+
+
+def launched_rank() -> int:
+    """This process's MPI rank as the launcher set it (0 when not launched by MPI).
+
+    Read from the environment, so that a shear job launched on several ranks (the HOOMD
+    engine under ``mpirun``) writes its records from rank 0 only, without importing MPI.
+    """
+    for name in MPI_RANK_VARIABLES:
+        value = os.environ.get(name, "").strip()
+        if value.isdigit():
+            return int(value)
+    return 0
+
+
 def shear_unguarded(job, progress: bool = True, engine=None) -> dict:
     """Run (or resume) the engine; write ``shear_complete.json`` when every cycle is done.
 
@@ -292,7 +310,10 @@ def shear_unguarded(job, progress: bool = True, engine=None) -> dict:
     done = {"completed": True, "engine": engine_name(engine),
             "wall_time_s": summary.get("wall_time_s"),
             "finished": time.strftime("%Y-%m-%dT%H:%M:%S")}  # fmt: skip
-    J.write_json(job, J.SHEAR_DONE_FILE, done)
+    if "mpi_ranks" in summary:
+        done["mpi_ranks"] = summary["mpi_ranks"]
+    if launched_rank() == 0:  # an engine on several MPI ranks: one record
+        J.write_json(job, J.SHEAR_DONE_FILE, done)
     return done
 
 

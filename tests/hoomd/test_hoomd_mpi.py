@@ -113,3 +113,43 @@ def test_heyes_melrose_under_domain_decomposition(serial, tmp_path, ranks, decom
     assert np.abs(d).max() < SAME * np.abs(ref["position"]).max()
     scale = np.abs(ref["stresses"]).max()
     assert np.abs(got["stresses"] - ref["stresses"]).max() < SAME * scale
+
+
+def test_a_signac_jobs_shear_runs_on_two_ranks(tmp_path):
+    # the row recipe (docs/engines/hoomd.md): the shear action launched on 2 ranks with the
+    # HOOMD engine; rank 0 alone writes the job's records, and the result is the serial one
+    import json
+
+    import signac
+
+    from hoomd_confsusp.models import Inertial, OscillatoryShear, ShearCellSpec, Wall
+    from hoomd_confsusp.workflow import operations as ops
+
+    # 12a walls: each of two domains must be wider than twice the ghost layer (2.1 a)
+    spec = ShearCellSpec(gap=2.0, phi=0.35, Lx=12.0, Lz=12.0,
+                         wall=Wall(particle_diameter=0.2, lubrication=True),
+                         protocol=OscillatoryShear(gamma0=0.1, cycles=1.0), seed=2,
+                         frames_per_cycle=5, samples_per_cycle=50,
+                         integrator=Inertial(stokes_number=2.0, self_drag=0.0))  # fmt: skip
+    roots = [tmp_path / "serial", tmp_path / "mpi"]
+    jobs = [signac.init_project(str(r)).open_job(spec.to_dict()).init() for r in roots]
+    for job in jobs:
+        ops.build_unguarded(job)
+        ops.relax_unguarded(job)
+    engine = "hoomd_confsusp.hoomd_engine:run_shear"
+    ops.shear_unguarded(jobs[0], progress=False, engine=engine)
+    code = ("import signac, sys; from hoomd_confsusp.workflow import operations as ops; "
+            f"job = signac.get_project({str(roots[1])!r}).open_job(id={jobs[1].id!r}); "
+            f"ops.shear_unguarded(job, progress=False, engine={engine!r})")  # fmt: skip
+    res = subprocess.run(_mpi_prefix(2) + [sys.executable, "-c", code], capture_output=True,
+                         text=True, timeout=600, env=_env())  # fmt: skip
+    assert res.returncode == 0, res.stderr[-3000:]
+    done = json.loads(Path(jobs[1].fn("shear_complete.json")).read_text())
+    assert done["mpi_ranks"] == 2 and done["engine"] == engine
+    serial = json.loads(Path(jobs[0].fn("summary.json")).read_text())
+    mpi = json.loads(Path(jobs[1].fn("summary.json")).read_text())
+    assert mpi["mpi_ranks"] == 2
+    # the engine runs frame by frame (sim.run per frame) and each run() call re-evaluates
+    # the forces under MPI (see the module docstring): 3e-7 relative here, not round-off
+    for key in ("eta_star", "eta_star_hydro", "eta_star_contact", "eta_star_wall"):
+        assert mpi[key] == pytest.approx(serial[key], rel=1e-5), key
