@@ -48,6 +48,9 @@ inline ::confsusp::Vec3 as_vec3(const Scalar4& a)
 inline ::confsusp::Vec3
 angular_velocity(const Scalar4& orientation, const Scalar4& angmom, const Scalar3& inertia)
     {
+    if (angmom.x == Scalar(0) && angmom.y == Scalar(0) && angmom.z == Scalar(0)
+        && angmom.w == Scalar(0))
+        return {0.0, 0.0, 0.0}; // not spinning (e.g. a wall particle): skip the algebra
     const quat<Scalar> q(orientation);
     const quat<Scalar> p(angmom);
     const vec3<Scalar> l_body = (conj(q) * p).v * Scalar(0.5);
