@@ -95,3 +95,25 @@ def test_compare_walls_pairs_the_gaps_and_draws(tmp_path, capsys):
         table.splitlines()[2]
         == "| \\|eta*\\|/eta_bulk, particle walls (imposed strain) | 0.3 +- 0.02 |"
     )
+
+
+def test_medium_table_prints_the_series_and_the_correlation(tmp_path, capsys):
+    base = {"r": 0, "eta_rel_err": "", "eta_eff_rel_err": "", "gamma_eff": 0.1,
+            "hydro_rel": 0.2, "contact_rel": 0.05, "n_bridges": 10, "sd_eta": "",
+            "sd_eta_lr_frozen": "", "lr_hydro": ""}  # fmt: skip
+    rows = [dict(base, phi=0.52, gap="", eta_rel=1, eta_eff_rel=1, xi="")]
+    for gap, eta, xi in ((3.0, 0.2, 0.9), (2.0, 0.1, 1.0), (2.5, 0.3, 0.8)):
+        rows.append(dict(base, phi=0.52, gap=gap, eta_rel=eta, eta_eff_rel=2 * eta, xi=xi))
+    rows.append(dict(base, phi=0.38, gap=2.5, eta_rel=9, eta_eff_rel=9, xi=0.5))
+    cols = sorted(set().union(*rows))
+    with open(tmp_path / "results.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, cols)
+        w.writeheader()
+        w.writerows(rows)
+    mod = _load("medium_table")
+    assert mod.main([str(tmp_path / "results.csv")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "| H/2a | 2 | 2.5 | 3 |"  # sorted, bulk and phi = 0.38 left out
+    assert out[2].endswith("| 0.1 | 0.3 | 0.2 |")
+    # eta = 0.1, 0.3, 0.2 against xi = 1.0, 0.8, 0.9: perfectly anticorrelated
+    assert "R(|eta*|/eta_bulk, xi) = -1.00 (imposed strain), -1.00 (effective) over 3" in out[-1]
