@@ -82,3 +82,18 @@ def test_models_outside_hoomd_are_refused(tmp_path):
         hoomd_engine.run_shear(small_spec(integrator=Inertial(self_drag=0.01)), tmp_path / "b")
     assert not (tmp_path / "a" / "summary.json").exists()
     json.dumps(small_spec().to_dict())
+
+
+def test_a_bulk_steady_shear_job_runs_on_hoomd(tmp_path):
+    # a Lees-Edwards box (LeesEdwards method) under steady shear: the summary has the
+    # steady-shear keys and agrees with the embedded engine
+    from hoomd_confsusp.models import SteadyShear
+
+    spec = ShearCellSpec(gap=None, phi=0.35, Lx=7.0, Lz=7.0, seed=2,
+                         protocol=SteadyShear(strain_total=0.4, analysed_strain=0.2),
+                         integrator=Inertial(stokes_number=2.0, self_drag=0.0),
+                         frames_per_cycle=5, samples_per_cycle=50)  # fmt: skip
+    got = hoomd_engine.run_shear(spec, tmp_path / "hoomd", progress=False)
+    ref = embedded_run_shear(spec, tmp_path / "embedded", progress=False)
+    assert got["completed"] and ref["completed"]
+    assert got["eta_star"] == pytest.approx(ref["eta_star"], rel=0.02)
