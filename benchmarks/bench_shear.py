@@ -32,11 +32,17 @@ from hoomd_confsusp.packing import box_for_volume_fraction
 from hoomd_confsusp.shear import ShearCell
 
 
-def spec_for(case: str, n: int, phi: float, solver: str) -> ShearCellSpec:
+def spec_for(case: str, n: int, phi: float, solver: str, tolerance: float = 1e-8) -> ShearCellSpec:
     bidisperse = (Species("A", 1.0, 1.0), Species("B", 1.0 / 1.4, 1.0))
     mono = (Species("A", 1.0, 1.0),)
     protocol = SteadyShear(strain_total=1e6, analysed_strain=1.0)
-    od = Overdamped(max_displacement=1e-3, max_strain_step=1e-3, self_drag=1.0, solver=solver)
+    od = Overdamped(
+        max_displacement=1e-3,
+        max_strain_step=1e-3,
+        self_drag=1.0,
+        solver=solver,
+        tolerance=tolerance,
+    )
     if case in ("reference", "seed"):
         import numpy as np
 
@@ -72,10 +78,16 @@ def main() -> None:
     parser.add_argument(
         "--solver", default="auto", choices=["auto", "cholesky", "reused_cholesky", "cg"]
     )
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=1e-8,
+        help="relative residual of the overdamped solves (the model's default, 1e-8)",
+    )
     args = parser.parse_args()
     rows = []
     for n in args.sizes:
-        spec = spec_for(args.case, n, args.phi, args.solver)
+        spec = spec_for(args.case, n, args.phi, args.solver, args.tolerance)
         sim = ShearCell(spec)
         sim.advance(1e6, max_steps=5)  # warm up: leave the initial packing, fill caches
         step0, t0_sim = sim.step, sim.time
@@ -89,7 +101,8 @@ def main() -> None:
         rows.append([sim.n, args.case, f"{ms:.3g}", f"{per_strain:.0f}",
                      f"{ms * per_strain / 1e3:.0f}", f"{peak_memory_mib():.0f}"])  # fmt: skip
     print_table(["N", "case", "ms/step", "steps/strain", "s/strain", "peak MiB"], rows,
-                f"shear-cell engine, phi = {args.phi}, solver {args.solver}\n"
+                f"shear-cell engine, phi = {args.phi}, solver {args.solver}, "
+        f"tolerance {args.tolerance:g}\n"
                 f"machine: {machine()}")  # fmt: skip
 
 
