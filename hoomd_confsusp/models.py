@@ -321,7 +321,12 @@ class Overdamped:
             model; 1: the full one-body drag of Fast Lubrication Dynamics and LF_DEM; a
             small value keeps the problem non-singular, and leaves walls without
             lubrication almost unable to shear the suspension).
-        tolerance: relative residual of the iterative solve.
+        tolerance: relative residual of the iterative solve. 1e-6 is enough for the
+            trajectory (measured: the stress after 35 steps of an N = 2000 confined cell
+            and 229 steps of a medium-study cell changed by 1e-7 and 1e-6 relative,
+            positions by 4e-6 a) and runs 1.8 times faster with the full drag, 13 %
+            faster with the default weak drag; the default stays 1e-8 because the
+            tolerance is part of a state point (the studies' jobs were made with it).
         solver: ``"cholesky"`` (sparse direct, CHOLMOD via cholespy, factorised at
             every step), ``"reused_cholesky"`` (conjugate gradients preconditioned by
             an earlier step's Cholesky factor, which the small change of the matrix

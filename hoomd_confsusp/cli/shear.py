@@ -219,7 +219,11 @@ def add_parser(subparsers) -> None:
         "--tolerance",
         type=float,
         default=1e-8,
-        help="overdamped: relative residual of the iterative solve",
+        help=(
+            "overdamped: relative residual of the iterative solve (1e-6 runs 1.8x faster "
+            "with the full drag and 13 %% faster with the default weak drag, for the same "
+            "stress to 1e-6; measured)"
+        ),
     )
     g.add_argument("--solver", choices=["auto", "cholesky", "cg"], default="auto")
     g.add_argument("--stokes", type=float, default=0.01, help="inertial: Stokes number")
