@@ -6,7 +6,11 @@ drag) on the same cell and time step (``ShearCell.dt_inertial``), one thread:
 * ``bulk``: a Lees-Edwards box at phi = 0.50, monodisperse, steady shear
   (``hoomd.confsusp.methods.LeesEdwards`` in HOOMD-blue);
 * ``confined``: H/2a = 5 between walls of 0.2-diameter particles (the seed's 0.1 a is
-  costlier), top wall oscillating (``OscillatoryWall``), wall particles not lubricating.
+  costlier), top wall oscillating (``OscillatoryWall``), wall particles not lubricating;
+* ``seed`` (not in the default ``--cases``): the seed's cell, 60a x 60a walls of
+  0.1-diameter particles that lubricate, H/2a = 3, phi = 0.52 (2,681 spheres, 180,000
+  wall particles; ``--sizes`` does not apply); with the steps per cycle it gives the
+  cost of a cycle (use ``--steps 20 --repeats 1``).
 
 Each case runs ``--warmup`` steps, then ``--steps`` steps timed (wall clock and process
 CPU time), best of ``--repeats``. Requires HOOMD-blue with the component; prints a note
@@ -36,6 +40,11 @@ def spec_for(case: str, n: int) -> ShearCellSpec:
         box = box_for_volume_fraction(np.ones(n), 0.50)
         return ShearCellSpec(gap=None, phi=0.50, Lx=box.Lx, Lz=box.Lz,
                              protocol=SteadyShear(strain_total=1e6), integrator=integ)  # fmt: skip
+    if case == "seed":  # the seed's cell: the size is set by the geometry, not by n
+        return ShearCellSpec(gap=3.0, phi=0.52, Lx=60.0, Lz=60.0,
+                             wall=Wall("rough", 0.1, lubrication=True),
+                             protocol=OscillatoryShear(gamma0=1.0, cycles=1e6),
+                             integrator=integ)  # fmt: skip
     box = box_for_volume_fraction(np.ones(n), 0.52, gap=10.0)
     return ShearCellSpec(gap=5.0, phi=0.52, Lx=box.Lx, Lz=box.Lz,
                          wall=Wall(particle_diameter=0.2, lubrication=False),
@@ -46,23 +55,17 @@ def spec_for(case: str, n: int) -> ShearCellSpec:
 def hoomd_run(emb: ShearCell, sp: ShearCellSpec):
     """The embedded cell's start in HOOMD-blue."""
     c = emb.cell
-    pos, rad, tid, vel = [c.positions], [c.radii], [c.typeid], [emb.velocities]
+    pos, rad, tid, vel = hoomd_engine.cell_particles(emb, sp)
     drive = lees = None
     if sp.bulk:
         lees = hoomd_engine.LeesEdwardsDrive(shear_rate=emb.strain_rate(0.0))
     else:
-        wall_v = emb.wall_velocities(0.0)
-        for side, w in enumerate(c.walls):
-            pos.append(w.positions(0.0))
-            rad.append(np.full(w.n, w.radius))
-            tid.append(np.full(w.n, c.types.index(w.type_name)))
-            vel.append(np.tile([wall_v[side], 0.0, 0.0], (w.n, 1)))
         p = sp.protocol
         drive = hoomd_engine.WallDrive(gap=c.H, strain_amplitude=p.gamma0, omega=p.omega)
     box = emb.box_at(0.0) if sp.bulk else c.box
     run = hoomd_engine.build_simulation(
-        np.vstack(pos), np.concatenate(rad), box, lubrication=sp.lubrication,
-        contact=sp.contact, velocities=np.vstack(vel), typeid=np.concatenate(tid),
+        pos, rad, box, lubrication=sp.lubrication,
+        contact=sp.contact, velocities=vel, typeid=tid,
         type_names=c.types, wall_drive=drive, lees_edwards=lees, dt=emb.dt_inertial,
         density=sp.integrator.stokes_number, volume=c.stress_volume,
         wall_lubrication=sp.wall.lubrication,
@@ -93,7 +96,7 @@ def main() -> None:
     set_num_threads(1)
     rows = []
     for case in args.cases:
-        for n in args.sizes:
+        for n in [None] if case == "seed" else args.sizes:
             sp = spec_for(case, n)
             emb = ShearCell(sp)
             run = hoomd_run(emb, sp)
@@ -107,13 +110,16 @@ def main() -> None:
 
             e_wall, e_cpu = timed(emb_steps, args.steps, args.repeats)
             h_wall, h_cpu = timed(sim.run, args.steps, args.repeats)
+            # a cycle of the oscillatory cases, a unit strain of the steady one
+            period = getattr(sp.protocol, "period", 1.0)
+            hours = h_wall * period / emb.dt_inertial / 3.6e6
             rows.append([case, emb.n, n_wall, f"{emb.dt_inertial:.3g}", f"{e_wall:.3g}",
                          f"{h_wall:.3g}", f"{h_wall / e_wall:.2f}", f"{e_cpu:.3g}",
-                         f"{h_cpu:.3g}", f"{peak_memory_mib():.0f}",
+                         f"{h_cpu:.3g}", f"{hours:.3g}", f"{peak_memory_mib():.0f}",
                          f"{os.getloadavg()[0]:.2f}"])  # fmt: skip
     version = hoomd_engine._import_hoomd().version.version
     print_table(["case", "N", "walls", "dt", "embedded ms", "HOOMD ms", "ratio",
-                 "emb CPU ms", "HOOMD CPU ms", "peak MiB", "load"], rows,
+                 "emb CPU ms", "HOOMD CPU ms", "HOOMD h/cycle", "peak MiB", "load"], rows,
                 f"ms per step, one thread; HOOMD-blue {version}\nmachine: {machine()}")  # fmt: skip
 
 

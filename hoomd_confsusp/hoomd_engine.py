@@ -582,8 +582,17 @@ def add_gsd_writer(run: HoomdRun, filename: str, period: int, logger=None, mode:
     return writer
 
 
-def _cell_particles(sim_cell, spec):
-    """Positions, radii, types, velocities of a ShearCell's spheres and wall particles."""
+def cell_particles(sim_cell, spec):
+    """A :class:`~hoomd_confsusp.shear.ShearCell`'s spheres and wall particles at t = 0.
+
+    Args:
+        sim_cell: the embedded engine's cell (its packing, wall lattices and velocities).
+        spec: its state point.
+
+    Returns:
+        ``(positions, radii, typeid, velocities)`` of the spheres followed by the wall
+        particles (moving with their wall's velocity), for :func:`build_simulation`.
+    """
     c = sim_cell.cell
     pos, rad, tid, vel = [c.positions], [c.radii], [c.typeid], [sim_cell.velocities]
     if not spec.bulk:
@@ -665,7 +674,7 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
 
     if not spec_path.exists() and launched_rank() == 0:
         atomic_write_json(spec_path, spec.to_dict())
-    pos, rad, tid, vel = _cell_particles(emb, spec)
+    pos, rad, tid, vel = cell_particles(emb, spec)
     dt = emb.dt_inertial
     oscillatory = isinstance(p, OscillatoryShear)
     gamma0 = p.gamma0 if oscillatory else 0.0

@@ -114,44 +114,8 @@ void LeesEdwards::integrateStepOne(uint64_t timestep)
                 v.x -= Scalar(crossed * jump);
             }
         }
-    if (!m_aniso)
-        return;
-    ArrayHandle<Scalar4> h_q(m_pdata->getOrientationArray(),
-                             access_location::host,
-                             access_mode::readwrite);
-    ArrayHandle<Scalar4> h_p(m_pdata->getAngularMomentumArray(),
-                             access_location::host,
-                             access_mode::readwrite);
-    ArrayHandle<Scalar4> h_torque(m_pdata->getNetTorqueArray(),
-                                  access_location::host,
-                                  access_mode::read);
-    ArrayHandle<Scalar3> h_I(m_pdata->getMomentsOfInertiaArray(),
-                             access_location::host,
-                             access_mode::read);
-    for (unsigned int k = 0; k < n; ++k)
-        {
-        const unsigned int i = m_group->getMemberIndex(k);
-        const Scalar3 I = h_I.data[i];
-        if (I.x == Scalar(0) && I.y == Scalar(0) && I.z == Scalar(0))
-            continue; // no rotational degrees of freedom
-        check_isotropic(I);
-        quat<Scalar> q(h_q.data[i]);
-        vec3<Scalar> L = space_angular_momentum(q, quat<Scalar>(h_p.data[i]));
-        L += Scalar(0.5) * dt * vec3<Scalar>(h_torque.data[i]);
-        // turn the orientation by omega dt about omega (exact for a free isotropic rotor)
-        const vec3<Scalar> w = L / I.x;
-        const Scalar angle = std::sqrt(dot(w, w)) * dt;
-        if (angle > Scalar(0))
-            {
-            const vec3<Scalar> axis = w * (dt / angle);
-            const quat<Scalar> turn(std::cos(Scalar(0.5) * angle),
-                                    std::sin(Scalar(0.5) * angle) * axis);
-            q = turn * q;
-            q = q * (Scalar(1) / std::sqrt(norm2(q)));
-            }
-        h_q.data[i] = quat_to_scalar4(q);
-        h_p.data[i] = quat_to_scalar4(conjugate_momentum(q, L));
-        }
+    if (m_aniso)
+        kickSpins(true);
     }
 
 void LeesEdwards::integrateStepTwo(uint64_t)
@@ -182,11 +146,20 @@ void LeesEdwards::integrateStepTwo(uint64_t)
             v.z += Scalar(0.5) * a.z * dt;
             }
         }
-    if (!m_aniso)
-        return;
+    if (m_aniso)
+        kickSpins(false);
+    }
+
+void LeesEdwards::kickSpins(bool turn)
+    {
+    // half a kick of the torque on the space-frame angular momentum; in the first half
+    // step also the free rotation, which for an isotropic sphere keeps L and turns the
+    // orientation by omega dt about omega
+    const unsigned int n = m_group->getNumMembers();
+    const Scalar dt = m_deltaT;
     ArrayHandle<Scalar4> h_q(m_pdata->getOrientationArray(),
                              access_location::host,
-                             access_mode::read);
+                             access_mode::readwrite);
     ArrayHandle<Scalar4> h_p(m_pdata->getAngularMomentumArray(),
                              access_location::host,
                              access_mode::readwrite);
@@ -201,10 +174,22 @@ void LeesEdwards::integrateStepTwo(uint64_t)
         const unsigned int i = m_group->getMemberIndex(k);
         const Scalar3 I = h_I.data[i];
         if (I.x == Scalar(0) && I.y == Scalar(0) && I.z == Scalar(0))
-            continue;
-        const quat<Scalar> q(h_q.data[i]);
+            continue; // no rotational degrees of freedom
+        check_isotropic(I);
+        quat<Scalar> q(h_q.data[i]);
         vec3<Scalar> L = space_angular_momentum(q, quat<Scalar>(h_p.data[i]));
         L += Scalar(0.5) * dt * vec3<Scalar>(h_torque.data[i]);
+        const vec3<Scalar> w = L / I.x;
+        const Scalar angle = std::sqrt(dot(w, w)) * dt;
+        if (turn && angle > Scalar(0))
+            {
+            const vec3<Scalar> axis = w * (dt / angle);
+            const quat<Scalar> rotation(std::cos(Scalar(0.5) * angle),
+                                        std::sin(Scalar(0.5) * angle) * axis);
+            q = rotation * q;
+            q = q * (Scalar(1) / std::sqrt(norm2(q)));
+            h_q.data[i] = quat_to_scalar4(q);
+            }
         h_p.data[i] = quat_to_scalar4(conjugate_momentum(q, L));
         }
     }

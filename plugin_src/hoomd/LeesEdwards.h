@@ -65,6 +65,8 @@ public:
     uint64_t t0_step = 0; // step at which t = 0
 
 private:
+    /// Half kick of the spins by the torques (turn: also rotate the orientations).
+    void kickSpins(bool turn);
     double time(uint64_t step) const
         {
         return (double(step) - double(t0_step)) * double(m_deltaT);
