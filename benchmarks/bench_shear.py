@@ -9,8 +9,13 @@ one thread. Cases (``--case``):
 * ``seed``: the same with the seed's h_max = 0.1 a_ij;
 * ``confined``: H/2a = 5 between rough walls, monodisperse, the seed's lubrication;
 * ``inertial``: bulk, monodisperse, St = 0.01, h_min = 0.002 a_ij (0.001 a for equal
-  spheres), h_max = 0.1 a_ij
-  (the explicit-integrator comparison case).
+  spheres), h_max = 0.1 a_ij, no one-body drag (the seed's model; the LAMMPS
+  comparison case);
+* ``inertial_confined``: the same at H/2a = 5 between the seed's walls of fixed
+  0.1-diameter particles.
+
+``--squeeze explicit implicit`` times the inertial cases with either scheme of
+:class:`~hoomd_confsusp.models.Inertial`.
 
 Per size the script runs ``--steps`` steps after a warm-up and reports ms per step,
 steps per unit strain (from the strain covered) and seconds per unit strain.
@@ -32,7 +37,8 @@ from hoomd_confsusp.packing import box_for_volume_fraction
 from hoomd_confsusp.shear import ShearCell
 
 
-def spec_for(case: str, n: int, phi: float, solver: str, tolerance: float = 1e-8) -> ShearCellSpec:
+def spec_for(case: str, n: int, phi: float, solver: str, tolerance: float = 1e-8,
+             squeeze: str = "explicit") -> ShearCellSpec:  # fmt: skip
     bidisperse = (Species("A", 1.0, 1.0), Species("B", 1.0 / 1.4, 1.0))
     mono = (Species("A", 1.0, 1.0),)
     protocol = SteadyShear(strain_total=1e6, analysed_strain=1.0)
@@ -58,20 +64,27 @@ def spec_for(case: str, n: int, phi: float, solver: str, tolerance: float = 1e-8
         box = box_for_volume_fraction(np.ones(n), phi, gap=10.0)
         return ShearCellSpec(gap=5.0, phi=phi, Lx=box.Lx, Lz=box.Lz, species=mono,
                              protocol=protocol, integrator=od)  # fmt: skip
-    if case == "inertial":
+    if case in ("inertial", "inertial_confined"):
         import numpy as np
 
-        box = box_for_volume_fraction(np.ones(n), phi)
-        return ShearCellSpec(gap=None, phi=phi, Lx=box.Lx, Lz=box.Lz, species=mono,
-                             protocol=protocol,
-                             integrator=Inertial(stokes_number=0.01))  # fmt: skip
+        from hoomd_confsusp.workflow.presets import SEED_WALL
+
+        integ = Inertial(stokes_number=0.01, self_drag=0.0, squeeze=squeeze)
+        if case == "inertial":
+            box = box_for_volume_fraction(np.ones(n), phi)
+            return ShearCellSpec(gap=None, phi=phi, Lx=box.Lx, Lz=box.Lz, species=mono,
+                                 protocol=protocol, integrator=integ)  # fmt: skip
+        box = box_for_volume_fraction(np.ones(n), phi, gap=10.0)
+        return ShearCellSpec(gap=5.0, phi=phi, Lx=box.Lx, Lz=box.Lz, species=mono,
+                             wall=SEED_WALL, protocol=protocol, integrator=integ)  # fmt: skip
     raise SystemExit(f"unknown case {case!r}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--case", default="reference",
-                        choices=["reference", "seed", "confined", "inertial"])  # fmt: skip
+                        choices=["reference", "seed", "confined", "inertial",
+                                 "inertial_confined"])  # fmt: skip
     parser.add_argument("--sizes", type=int, nargs="+", default=[500, 1000, 2000])
     parser.add_argument("--phi", type=float, default=0.50)
     parser.add_argument("--steps", type=int, default=20)
@@ -84,10 +97,19 @@ def main() -> None:
         default=1e-8,
         help="relative residual of the overdamped solves (the model's default, 1e-8)",
     )
+    parser.add_argument(
+        "--squeeze",
+        nargs="+",
+        default=["explicit"],
+        choices=["explicit", "implicit"],
+        help="inertial cases: the schemes",
+    )
     args = parser.parse_args()
     rows = []
-    for n in args.sizes:
-        spec = spec_for(args.case, n, args.phi, args.solver, args.tolerance)
+    schemes = args.squeeze if args.case.startswith("inertial") else ["-"]
+    for n, squeeze in [(n, q) for n in args.sizes for q in schemes]:
+        spec = spec_for(args.case, n, args.phi, args.solver, args.tolerance,
+                        squeeze if squeeze != "-" else "explicit")  # fmt: skip
         sim = ShearCell(spec)
         sim.advance(1e6, max_steps=5)  # warm up: leave the initial packing, fill caches
         step0, t0_sim = sim.step, sim.time
@@ -98,9 +120,9 @@ def main() -> None:
         strain = sim.time - t0_sim
         ms = wall / steps * 1e3
         per_strain = steps / strain if strain > 0 else float("nan")
-        rows.append([sim.n, args.case, f"{ms:.3g}", f"{per_strain:.0f}",
-                     f"{ms * per_strain / 1e3:.0f}", f"{peak_memory_mib():.0f}"])  # fmt: skip
-    print_table(["N", "case", "ms/step", "steps/strain", "s/strain", "peak MiB"], rows,
+        rows.append([sim.n, args.case, squeeze, f"{ms:.3g}", f"{per_strain:.0f}",
+                     f"{ms * per_strain / 1e3:.3g}", f"{peak_memory_mib():.0f}"])  # fmt: skip
+    print_table(["N", "case", "squeeze", "ms/step", "steps/strain", "s/strain", "peak MiB"], rows,
                 f"shear-cell engine, phi = {args.phi}, solver {args.solver}, "
         f"tolerance {args.tolerance:g}\n"
                 f"machine: {machine()}")  # fmt: skip

@@ -660,6 +660,12 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
         )
     if getattr(p, "direction", 0.0) != 0.0:
         raise ValueError("the HOOMD engine shears along x only (protocol.direction = 0)")
+    if integ.squeeze != "explicit":
+        raise ValueError(
+            "the HOOMD engine integrates the squeeze explicitly (velocity Verlet): use "
+            "integrator=Inertial(squeeze='explicit'), or the embedded engine for the "
+            "implicit squeeze"
+        )
     hoomd = _import_hoomd()
     t_wall0, t_cpu0 = time.perf_counter(), time.process_time()
     out = pathlib.Path(out_dir)

@@ -364,6 +364,16 @@ class Inertial:
     The time step is ``safety`` times the shortest of the lubrication damping time
     ``m / (eta R_sq(h_min))`` and the contact period ``sqrt(m / k)``.
 
+    With ``squeeze="implicit"`` the squeeze term of the pair lubrication,
+    F_i = -eta R_sq (n . (v_i - v_j)) n, is taken backward-Euler in each half kick
+    (``plugin_src/core/implicit_squeeze.hpp``): (M + dt/2 D) v' = M v, with D the
+    squeeze resistances, solved by conjugate gradients. That kick is stable at any step
+    and gives the overdamped limit of pairs whose damping time is shorter than the
+    step, so the step is set by the next stiffest rates instead: the sliding and
+    rolling lubrication at h_min (about 60 times slower than the squeeze at St = 0.01
+    for equal spheres), the contact spring and the one-body drag. Bulk and
+    particle-wall cells sheared along x (the C++ loop) only.
+
     Attributes:
         stokes_number: St (seed: Re = 0.01).
         safety: fraction of the stability estimate used as the time step (measured on a
@@ -371,11 +381,16 @@ class Inertial:
             digits, 1 is stable but less accurate, 2 blows up).
         self_drag: fraction of the isolated-sphere Stokes drag, as in :class:`Overdamped`
             (default :data:`DEFAULT_SELF_DRAG`; the seed's model is 0).
+        squeeze: ``"explicit"`` (velocity Verlet, the seed's) or ``"implicit"`` (the
+            squeeze damping backward-Euler in each half kick; a longer stable step).
     """
+
+    _OMIT_AT_DEFAULT = ("squeeze",)
 
     stokes_number: float = 0.01
     safety: float = 0.5
     self_drag: float = DEFAULT_SELF_DRAG
+    squeeze: str = "explicit"
 
     def __post_init__(self):
         _validate.positive("integrator.stokes_number", self.stokes_number)
@@ -385,6 +400,8 @@ class Inertial:
             raise ValueError(
                 "integrator.safety: must not exceed 0.5 (several near contacts share a sphere)"
             )
+        if self.squeeze not in ("explicit", "implicit"):
+            raise ValueError(f"integrator.squeeze: {self.squeeze!r}; use 'explicit' or 'implicit'")
 
 
 def _to_plain(obj) -> Any:

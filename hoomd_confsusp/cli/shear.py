@@ -234,6 +234,14 @@ def add_parser(subparsers) -> None:
         help="inertial: fraction of the stable time step (at most 0.5)",
     )
     g.add_argument(
+        "--squeeze",
+        choices=["explicit", "implicit"],
+        default="explicit",
+        help="inertial: the squeeze lubrication in the velocity-Verlet forces (explicit, the "
+        "seed's) or backward-Euler in each half kick (implicit: about 40 times longer steps "
+        "at St = 0.01; bulk and particle walls)",
+    )
+    g.add_argument(
         "--self-drag",
         type=float,
         default=DEFAULT_SELF_DRAG,
@@ -315,7 +323,7 @@ def spec_from_args(args) -> ShearCellSpec:
                                 tolerance=args.tolerance, solver=args.solver)  # fmt: skip
     else:
         integrator = Inertial(stokes_number=args.stokes, safety=args.safety,
-                              self_drag=args.self_drag)  # fmt: skip
+                              self_drag=args.self_drag, squeeze=args.squeeze)  # fmt: skip
     lubrication = LubricationModel(viscosity=args.viscosity, h_min=args.h_min, h_max=args.h_max,
                                    gap_scale=args.gap_scale,
                                    enabled=not args.no_lubrication, form=args.lubrication_form,

@@ -89,8 +89,10 @@ class ShearCell(CellGeometry, NeighbourLists, Forces, OverdampedSolve, Integrati
         self.drag_t = drag * 6.0 * math.pi * eta * self.radii
         self.drag_r = drag * 8.0 * math.pi * eta * self.radii**3
         if isinstance(spec.integrator, Inertial):
-            # St = rho gammadot_0 a^2 / eta_f with a = gammadot_0 = 1
-            rho = spec.integrator.stokes_number * self.lub.viscosity
-            self.mass = rho * 4.0 / 3.0 * math.pi * self.radii**3
+            self.mass = self._mass_of(self.radii)
             self.inertia = 0.4 * self.mass * self.radii**2
             self.dt_inertial = self._stable_time_step()
+            # conjugate-gradient iterations of the implicit squeeze kicks (all, largest)
+            self.squeeze_iterations = 0
+            self.squeeze_max_iterations = 0
+            self._check_implicit_squeeze(native=self._native_geometry())

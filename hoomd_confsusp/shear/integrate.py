@@ -4,7 +4,9 @@
 for the velocities (:mod:`hoomd_confsusp.shear.solve`) and moves the spheres by at most
 ``max_displacement`` and the strain by at most ``max_strain_step``. Inertial: velocity
 Verlet at the stable time step of the stiffest pair damping and contact spring, in C++
-(``_core.verlet_run``) for bulk and rough-wall cells sheared along x, else in Python.
+(``_core.verlet_run``) for bulk and rough-wall cells sheared along x, else in Python;
+with ``Inertial(squeeze="implicit")`` the squeeze damping is backward-Euler in each half
+kick (C++ only) and the step is set by the sliding lubrication, the springs and the drag.
 """
 
 from __future__ import annotations
@@ -25,6 +27,10 @@ class Integration:
     forces; the inertial integrator reads ``mass``, ``inertia`` and ``dt_inertial``.
     """
 
+    #: Relative residual of the implicit squeeze's conjugate-gradient solves (of the
+    #: momentum balance of each kick, relative to the squeeze impulses it removes).
+    SQUEEZE_RTOL = 1e-6
+
     def _stable_time_step(self) -> float:
         """Time step of the inertial integrator from the stiffest damping and spring."""
         a = self.radii
@@ -33,15 +39,46 @@ class Integration:
         sizes = [a_min, float(a.max())] + [w.radius for w in self.cell.walls]
         if not self.spec.bulk and not self.cell.walls and self.wall_lub.enabled:
             sizes.append(self.SMOOTH_WALL_RADIUS * float(a.max()))  # the plane is stiffest
+        eta = self.lub.viscosity
+        spring = math.sqrt(m_min / self.con.stiffness)
+        if self.spec.integrator.squeeze == "implicit":
+            return self.spec.integrator.safety * min(self._explicit_damping_time(sizes), spring)
         worst = 0.0
         for ai in (a_min, float(a.max())):
             for aj in sizes:
                 scale = self.lub.gap_scale_length(ai, aj)
                 worst = max(worst, pair_resistance(ai, aj, self.lub.h_min * scale).squeeze)
         # the pair's reduced mass (m/2 for equal spheres) sets the relative damping rate
-        damping = 0.5 * m_min / (self.lub.viscosity * worst)
-        spring = math.sqrt(m_min / self.con.stiffness)
+        damping = 0.5 * m_min / (eta * worst)
         return self.spec.integrator.safety * min(damping, spring)
+
+    def _explicit_damping_time(self, sizes: list[float]) -> float:
+        """Shortest damping time of what stays explicit when the squeeze is implicit.
+
+        The sliding of two surfaces (through translation and rotation, levers ~ a), the
+        rolling modes at h_min, and the one-body drag; a wall particle or plane partner
+        is not integrated (no inverse mass).
+        """
+        spheres = (float(self.radii.min()), float(self.radii.max()))
+        eta = self.lub.viscosity
+        rate = max(
+            float(np.max(self.drag_t / self.mass)), float(np.max(self.drag_r / self.inertia))
+        )
+        for ai in spheres:
+            inv_mi, inv_ii = 1.0 / self._mass_of(ai), 1.0 / (0.4 * self._mass_of(ai) * ai**2)
+            for aj in sizes:
+                res = pair_resistance(ai, aj, self.lub.h_min * self.lub.gap_scale_length(ai, aj))
+                inv_mj = 1.0 / self._mass_of(aj) if aj in spheres else 0.0
+                inv_ij = 1.0 / (0.4 * self._mass_of(aj) * aj**2) if aj in spheres else 0.0
+                sliding = res.shear * (inv_mi + inv_mj + ai**2 * inv_ii + aj**2 * inv_ij)
+                rolling = (res.pump + abs(res.coupling) * (ai + aj)) * (inv_ii + inv_ij)
+                rate = max(rate, eta * (sliding + rolling))
+        return 1.0 / rate
+
+    def _mass_of(self, radius: float) -> float:
+        """Mass of a suspension sphere of this radius (St = rho gammadot_0 a^2 / eta_f)."""
+        rho = self.spec.integrator.stokes_number * self.lub.viscosity
+        return rho * 4.0 / 3.0 * math.pi * radius**3
 
     def advance(self, t_target: float, max_steps: int | None = None) -> None:
         """Integrate until ``t_target`` (steps are shortened to land on it exactly).
@@ -55,11 +92,10 @@ class Integration:
         # a fresh factor at every call: a run resumed from a checkpoint (taken between
         # calls) then repeats exactly the solves of an uninterrupted one
         self._factor.reset()
-        along_x = self.direction[2] == 0.0 and self.direction[0] > 0.0
-        if (isinstance(integ, Inertial) and self.use_native and along_x
-                and (self.spec.bulk or self.cell.walls)):  # fmt: skip
+        if isinstance(integ, Inertial) and self.use_native and self._native_geometry():
             self._advance_native(t_target, max_steps)
             return
+        self._check_implicit_squeeze(native=False)
         while self.time < t_target - 1e-12:
             if max_steps is not None and self.step - first >= max_steps:
                 return
@@ -87,22 +123,42 @@ class Integration:
                 self._wrap()
             self.step += 1
 
+    def _native_geometry(self) -> bool:
+        """Whether the C++ loop applies: bulk or particle walls, shear along x."""
+        along_x = self.direction[2] == 0.0 and self.direction[0] > 0.0
+        return bool(along_x and (self.spec.bulk or self.cell.walls))
+
+    def _check_implicit_squeeze(self, native: bool) -> None:
+        """Refuse the implicit squeeze where the C++ loop (its only implementation) cannot run."""
+        integ = self.spec.integrator
+        if isinstance(integ, Inertial) and integ.squeeze == "implicit" and not native:
+            raise ValueError(
+                "integrator.squeeze='implicit' needs a bulk cell or walls of particles sheared "
+                "along x (the C++ loop); use squeeze='explicit' for smooth walls or other "
+                "shear directions"
+            )
+
     def _advance_native(self, t_target: float, max_steps: int | None) -> None:
         """Velocity-Verlet steps in C++ (bulk and rough walls); same scheme as _verlet_step."""
-        dt = self.dt_inertial
+        implicit = self.spec.integrator.squeeze == "implicit"
         first = self.step
         while self.time < t_target - 1e-12:
             left = None if max_steps is None else max_steps - (self.step - first)
             if left is not None and left <= 0:
                 return
+            dt = self.dt_inertial
             n_full = int(np.floor((t_target - self.time) / dt + 1e-9))
             if n_full == 0:  # the remainder to land on t_target exactly
-                self._verlet_step(t_target - self.time)
-                self.step += 1
-                continue
+                if not implicit:
+                    self._verlet_step(t_target - self.time)
+                    self.step += 1
+                    continue
+                dt, n_full = t_target - self.time, 1  # an implicit step in C++ as well
             if left is not None:
                 n_full = min(n_full, left)
-            if not hasattr(self, "_force"):
+            if implicit:  # the C++ loop evaluates the forces of the entry state itself
+                self._force = (np.zeros_like(self.positions), np.zeros_like(self.positions))
+            elif not hasattr(self, "_force"):
                 self._force = self._total_force(self.velocities, self.omegas, self.time)
             self.refresh_neighbors()
             t0 = self.time
@@ -131,7 +187,7 @@ class Integration:
                      (self.positions, self.velocities, self.omegas, *self._force)]  # fmt: skip
             p = self.spec.protocol
             y0, y1 = self.cell.y_surfaces if not self.spec.bulk else (0.0, 1.0)
-            steps = _core.verlet_run(
+            steps, cg_iterations, cg_max = _core.verlet_run(
                 *state, self.radii, 1.0 / self.mass, 1.0 / self.inertia, self.drag_t, self.drag_r,
                 np.ascontiguousarray(np.vstack(ppos)), np.concatenate(prad), as_i32(pside),
                 ss_i, ss_j, as_i32(sp_i), as_i32(sp_k), *self.lub.core_args(),
@@ -139,9 +195,14 @@ class Integration:
                 box.kind_code, box.Lx, box.Ly, box.Lz, self.spec.bulk,
                 p.moving == "both", self.cell.H, y0, y1, isinstance(p, OscillatoryShear),
                 getattr(p, "gamma0", 1.0), getattr(p, "omega", 1.0), t0, dt, n_full, self.skin,
+                implicit, self.SQUEEZE_RTOL,
             )  # fmt: skip
             self.positions, self.velocities, self.omegas = state[0], state[1], state[2]
             self._force = (state[3], state[4])
+            if implicit:
+                del self._force  # not velocity Verlet's F(n): never reused by the Python step
+                self.squeeze_iterations += int(cg_iterations)
+                self.squeeze_max_iterations = max(self.squeeze_max_iterations, int(cg_max))
             self.step += int(steps)
             self.time = t0 + steps * dt
             self._check_stable()

@@ -295,6 +295,7 @@ def _run_shear(spec: ShearCellSpec, out_dir, progress: bool, max_wall_time, thre
         "H": sim.cell.H,
         "steps": sim.step,
         "time": sim.time,
+        "time_step": getattr(sim, "dt_inertial", None),
         "wall_time_s": wall_time_before + segment,
         "wall_time_segment_s": segment,
         # CPU seconds of this process (all its threads), all segments: what a job costs
@@ -303,6 +304,9 @@ def _run_shear(spec: ShearCellSpec, out_dir, progress: bool, max_wall_time, thre
         "threads": threads,
         "peak_rss_mb": _peak_rss_mb(),
     }
+    if getattr(spec.integrator, "squeeze", "explicit") == "implicit":
+        # conjugate-gradient iterations of the implicit squeeze (this segment's steps)
+        summary["squeeze_iterations_max"] = sim.squeeze_max_iterations
     if "overlap_max" in log:
         summary["overlap_mean"] = float(np.mean(log["overlap_mean"]))
         summary["overlap_max"] = float(np.max(log["overlap_max"]))

@@ -81,6 +81,10 @@ struct LubricationParams {
     GapScale gap_scale = GapScale::ReducedRadius;
     LubricationForm form = LubricationForm::JeffreyOnishi;
     bool overlaps = true; // lubricate overlapping pairs (at the regularised gap)
+    // false: the squeeze term (-eta R_sq w_n n) is left out of the pair force, for an
+    // integrator that applies it implicitly (core/implicit_squeeze.hpp); the pair results
+    // still report eta R_sq and n
+    bool squeeze_in_force = true;
 };
 
 // A partner this many times larger than sphere i is treated as a plane. (The expansion
@@ -297,7 +301,7 @@ struct PairForceTorque {
 inline PairForceTorque lubrication_force(const PairGeometry& g, const PairResistance& R,
                                          double viscosity, const Vec3& v_i, const Vec3& v_j,
                                          const Vec3& w_i, const Vec3& w_j,
-                                         bool with_dissipation = true) {
+                                         bool with_dissipation = true, bool with_squeeze = true) {
     const Vec3& n = g.n;
     const Vec3 dv = v_i - v_j;
     const double w_n = dot(dv, n);
@@ -306,13 +310,14 @@ inline PairForceTorque lubrication_force(const PairGeometry& g, const PairResist
     const Vec3 n_x_qt = cross(n, q_t);
     const Vec3 n_x_qr = cross(n, q_r);
     PairForceTorque out;
-    out.force_i = -viscosity * (R.squeeze * w_n * n + R.shear * q_t - R.coupling * n_x_qr);
+    const double squeeze = with_squeeze ? R.squeeze : 0.0;
+    out.force_i = -viscosity * (squeeze * w_n * n + R.shear * q_t - R.coupling * n_x_qr);
     out.torque_i = -viscosity * ((R.coupling - g.lever_i * R.shear) * n_x_qt +
                                  (R.pump - g.lever_i * R.coupling) * q_r);
     out.torque_j = -viscosity * (-(g.lever_j * R.shear + R.coupling) * n_x_qt -
                                  (R.pump + g.lever_j * R.coupling) * q_r);
     if (with_dissipation)
-        out.dissipation = viscosity * (R.squeeze * w_n * w_n + R.shear * dot(q_t, q_t) +
+        out.dissipation = viscosity * (squeeze * w_n * w_n + R.shear * dot(q_t, q_t) +
                                        R.pump * dot(q_r, q_r) - 2.0 * R.coupling * dot(q_t, n_x_qr));
     return out;
 }

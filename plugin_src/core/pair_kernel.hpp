@@ -101,6 +101,8 @@ struct FastPairResult {
     double overlap = 0.0;
     Vec3 force_hydro_i, force_contact_i;
     Vec3 torque_i, torque_j;
+    double squeeze = 0.0; // eta_f R_sq and n of a lubricated pair (see PairResult)
+    Vec3 normal;
 };
 
 // Equal to pair_interaction(r_ij, c.a_i, c.a_j, ...) to the last bit (the same operations
@@ -131,8 +133,11 @@ inline void fast_pair(const Vec3& r_ij, const PairTypeConstants& c, const Vec3& 
             return;
         out.lubricated = true;
         const PairResistance R = pair_resistance(lub, c.coeff, c.a_i, c.a_j, g.h_eff);
-        const PairForceTorque ft = lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j, false);
+        const PairForceTorque ft = lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j,
+                                                     false, lub.squeeze_in_force);
         out.force_hydro_i = ft.force_i;
+        out.squeeze = lub.viscosity * R.squeeze;
+        out.normal = g.n;
         out.torque_i = ft.torque_i;
         out.torque_j = ft.torque_j;
     }

@@ -19,6 +19,8 @@ struct PairResult {
     double overlap = 0.0;
     Vec3 force_hydro_i, force_contact_i; // on i; on j they are opposite
     Vec3 torque_i, torque_j;
+    double squeeze = 0.0; // eta_f R_sq of a lubricated pair (the squeeze's coefficient)
+    Vec3 normal;          // n = r_ij / |r_ij| of a lubricated pair
 };
 
 inline PairResult pair_interaction(const Vec3& r_ij, double a_i, double a_j, const Vec3& v_i,
@@ -43,9 +45,11 @@ inline PairResult pair_interaction(const Vec3& r_ij, double a_i, double a_j, con
             out.lubricated = true;
             const PairResistance R = cache ? pair_resistance(lub, cache->get(a_i, a_j), a_i, a_j, g.h_eff)
                                            : pair_resistance(lub, a_i, a_j, g.h_eff);
-            const PairForceTorque ft =
-                lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j, false);
+            const PairForceTorque ft = lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j,
+                                                         false, lub.squeeze_in_force);
             out.force_hydro_i = ft.force_i;
+            out.squeeze = lub.viscosity * R.squeeze;
+            out.normal = g.n;
             out.torque_i = ft.torque_i;
             out.torque_j = ft.torque_j;
         }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 
 namespace confsusp {
 
@@ -32,6 +33,14 @@ inline Vec3 cross(const Vec3& a, const Vec3& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+
+// Vector k of a flat array of 3-vectors (x0 y0 z0 x1 ...), and adding to it.
+inline Vec3 load(const double* a, std::size_t k) { return {a[3 * k], a[3 * k + 1], a[3 * k + 2]}; }
+inline void add_to(double* a, std::size_t k, const Vec3& v) {
+    a[3 * k] += v.x;
+    a[3 * k + 1] += v.y;
+    a[3 * k + 2] += v.z;
+}
 
 // Component of v perpendicular to the unit vector n: (I - n n) . v
 inline Vec3 tangential(const Vec3& v, const Vec3& n) { return v - dot(v, n) * n; }

@@ -9,9 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "box.hpp"
+#include "core/implicit_squeeze.hpp"
 #include "core/pair_physics.hpp"
 #include "forces.hpp"
 #include "core/pair_kernel.hpp"
@@ -43,6 +46,10 @@ struct VerletSystem {
     Box box;         // kind and lengths; offsets follow the protocol
     bool bulk = true;
     bool both_walls_move = false;
+    // the squeeze damping backward-Euler in each half kick (core/implicit_squeeze.hpp)
+    // instead of in the explicit pair forces; lub.squeeze_in_force must then be false
+    bool implicit_squeeze = false;
+    double squeeze_rtol = 1e-9; // relative residual of its conjugate-gradient solves
     double H = 1.0;              // gap between the wall surfaces
     double y0 = 0.0, y1 = 1.0;   // the surfaces
     Protocol protocol;
@@ -79,11 +86,33 @@ inline Box box_at(const VerletSystem& s, double t) {
 struct VerletTerm {
     bool has_force = false, has_torque = false;
     Vec3 f, t_i, t_j;
+    bool lubricated = false; // the squeeze's coefficient, normal and frame velocity
+    double squeeze = 0.0, u = 0.0;
+    Vec3 n;
 };
+
+// The squeeze of a lubricated pair term (j < 0: a wall particle).
+inline void add_squeeze_term(const VerletTerm& term, std::size_t i, long j,
+                             std::vector<SqueezeTerm>& out) {
+    if (!term.lubricated)
+        return;
+    SqueezeTerm t;
+    t.i = static_cast<int32_t>(i);
+    t.j = static_cast<int32_t>(j);
+    t.n = term.n;
+    t.c = term.squeeze;
+    t.u = term.u;
+    out.push_back(t);
+}
 
 // The term of a sphere pair from its result, with the arithmetic of the core's
 // f = hydro + contact (contact and hydro are zero where their flags are not set).
 template <bool kFast> inline void verlet_term(const FastPairResult& res, VerletTerm& out) {
+    out.lubricated = res.lubricated;
+    if (res.lubricated) {
+        out.squeeze = res.squeeze;
+        out.n = res.normal;
+    }
     if constexpr (kFast) {
         out.has_force = res.lubricated || res.in_contact;
         out.has_torque = res.lubricated;
@@ -129,7 +158,8 @@ inline void add_verlet_term(const VerletTerm& term, std::size_t i, long j, doubl
 // sphere pairs, its wall pairs, then its drag).
 inline void verlet_forces(const VerletSystem& s, const double* vel, const double* omg, double t,
                           double t0, double* force, double* torque,
-                          const PairTypeTable* table = nullptr, int threads = 1) {
+                          const PairTypeTable* table = nullptr, int threads = 1,
+                          std::vector<SqueezeTerm>* squeeze = nullptr) {
     const Box box = box_at(s, t);
     const WallState w = walls_at(s, t), w0 = walls_at(s, t0);
     const double rate = s.protocol.rate(t);
@@ -148,7 +178,20 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         out.has_force = out.has_torque = true;
         out.f = res.force_hydro_i + res.force_contact_i;
         out.t_i = res.torque_i;
+        out.lubricated = res.lubricated;
+        if (res.lubricated) {
+            out.squeeze = res.squeeze;
+            out.n = res.normal;
+            out.u = res.normal.x * vp.x; // the wall particle's approach
+        }
     };
+    // a sphere pair's frame velocity: j's image moves with the flow at its image
+    auto image_rate = [&](int crossings, VerletTerm& term) {
+        if (term.lubricated)
+            term.u = term.n.x * static_cast<double>(crossings) * box.velocity_jump;
+    };
+    if (squeeze)
+        squeeze->clear();
     // isolated-sphere drag relative to the imposed flow
     auto drag = [&](std::size_t i) {
         const double y = s.pos[3 * i + 1];
@@ -175,10 +218,16 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 eval(k, res, r_ij);
                 verlet_term<kFast>(res, term);
                 add_verlet_term(term, s.ss_i[k], s.ss_j[k], force, torque, AllParticles{});
+                if (squeeze) {
+                    image_rate(eval.crossings, term);
+                    add_squeeze_term(term, s.ss_i[k], s.ss_j[k], *squeeze);
+                }
             }
             for (std::size_t k = 0; k < s.n_sp; ++k) {
                 wall_term(k, eval.cache, term);
                 add_verlet_term(term, s.sp_i[k], -1, force, torque, AllParticles{});
+                if (squeeze)
+                    add_squeeze_term(term, s.sp_i[k], -1, *squeeze);
             }
             for (std::size_t i = 0; i < s.n; ++i)
                 drag(i);
@@ -193,11 +242,16 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 if (k < s.n_ss) {
                     local(k, res, r_ij);
                     verlet_term<kFast>(res, terms[k]);
+                    image_rate(local.crossings, terms[k]);
                 } else {
                     wall_term(k - s.n_ss, local.cache, terms[k]);
                 }
             }
         });
+        if (squeeze) // in term order, as the serial loop
+            for (std::size_t k = 0; k < n_terms; ++k)
+                add_squeeze_term(terms[k], k < s.n_ss ? s.ss_i[k] : s.sp_i[k - s.n_ss],
+                                 k < s.n_ss ? static_cast<long>(s.ss_j[k]) : -1L, *squeeze);
         const std::size_t parts = static_cast<std::size_t>(threads);
         parallel_tasks(parts, threads, [&](std::size_t part) {
             const ParticleRange own{part_begin(s.n, parts, part), part_begin(s.n, parts, part + 1)};
@@ -216,23 +270,59 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
     });
 }
 
-// Up to n_steps steps of size dt from time t0; returns the number of steps taken.
-// threads: for the force loop (the result does not depend on it).
-inline long verlet_run(VerletSystem& s, double t0, double dt, long n_steps, double skin,
-                       int threads = 1) {
+// What a call of verlet_run did.
+struct VerletRunStats {
+    long steps = 0;
+    long squeeze_iterations = 0; // conjugate-gradient iterations of the implicit kicks
+    int squeeze_max_iterations = 0;
+};
+
+// Backward-Euler squeeze over a kick of length tau (throws if the solve fails).
+// correction: the previous kick's v' - v (the first guess), replaced by this one's.
+inline void implicit_squeeze_kick(const VerletSystem& s, const std::vector<SqueezeTerm>& terms,
+                                  double tau, double* vel, std::vector<double>& correction,
+                                  VerletRunStats& stats) {
+    const SqueezeSolveResult r = solve_implicit_squeeze(terms, s.inv_mass, s.n, tau, vel, s.squeeze_rtol,
+                                                        1000, correction.data());
+    if (!r.converged)
+        throw std::runtime_error("implicit squeeze: conjugate gradients did not converge (" +
+                                 std::to_string(r.iterations) + " iterations, residual " +
+                                 std::to_string(r.residual) + "); lower integrator.safety");
+    stats.squeeze_iterations += r.iterations;
+    stats.squeeze_max_iterations = std::max(stats.squeeze_max_iterations, r.iterations);
+}
+
+// Up to n_steps steps of size dt from time t0. threads: for the force loop (the result
+// does not depend on it). Explicit squeeze: s.force, s.torque hold F(n) on entry (the
+// caller's). Implicit squeeze: they are evaluated here at the entry state, then each
+// half kick is followed by the backward-Euler squeeze over dt/2 at the positions of
+// that kick (x(n) for the first, x(n+1) for the second), so that the step reduces to
+// velocity Verlet where dt is small against the pair damping times.
+inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_steps,
+                                 double skin, int threads = 1) {
     std::vector<double> v_half(3 * s.n), w_half(3 * s.n), moved(3 * s.n, 0.0);
     const Box box0 = box_at(s, t0);
     const WallState wall0 = walls_at(s, t0);
     const PairTypeTable table(s.radius, s.n, s.lub, s.lubricate);
+    VerletRunStats stats;
+    std::vector<SqueezeTerm> squeeze; // of the current positions (implicit squeeze only)
+    std::vector<SqueezeTerm>* sq = s.implicit_squeeze ? &squeeze : nullptr;
+    std::vector<double> correction(sq ? 3 * s.n : 0, 0.0);
+    if (sq)
+        verlet_forces(s, s.vel, s.omg, t0, t0, s.force, s.torque, &table, threads, sq);
     double t = t0;
     long step = 0;
     for (; step < n_steps; ++step) {
+        for (std::size_t q = 0; q < 3 * s.n; ++q) {
+            v_half[q] = s.vel[q] + 0.5 * dt * s.force[q] * s.inv_mass[q / 3];
+            w_half[q] = s.omg[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[q / 3];
+        }
+        if (sq)
+            implicit_squeeze_kick(s, squeeze, 0.5 * dt, v_half.data(), correction, stats);
         double longest = 0.0;
         for (std::size_t i = 0; i < s.n; ++i) {
             for (int d = 0; d < 3; ++d) {
                 const std::size_t q = 3 * i + d;
-                v_half[q] = s.vel[q] + 0.5 * dt * s.force[q] * s.inv_mass[i];
-                w_half[q] = s.omg[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[i];
                 s.pos[q] += dt * v_half[q];
                 moved[q] += dt * v_half[q];
             }
@@ -254,13 +344,14 @@ inline long verlet_run(VerletSystem& s, double t0, double dt, long n_steps, doub
                 }
             }
         }
-        verlet_forces(s, v_half.data(), w_half.data(), t, t0, s.force, s.torque, &table, threads);
-        for (std::size_t i = 0; i < s.n; ++i)
-            for (int d = 0; d < 3; ++d) {
-                const std::size_t q = 3 * i + d;
-                s.vel[q] = v_half[q] + 0.5 * dt * s.force[q] * s.inv_mass[i];
-                s.omg[q] = w_half[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[i];
-            }
+        verlet_forces(s, v_half.data(), w_half.data(), t, t0, s.force, s.torque, &table, threads,
+                      sq);
+        for (std::size_t q = 0; q < 3 * s.n; ++q) {
+            s.vel[q] = v_half[q] + 0.5 * dt * s.force[q] * s.inv_mass[q / 3];
+            s.omg[q] = w_half[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[q / 3];
+        }
+        if (sq)
+            implicit_squeeze_kick(s, squeeze, 0.5 * dt, s.vel, correction, stats);
         // stop while the lists are still valid (same criterion as the Python engine)
         const WallState w = walls_at(s, t);
         const double wall_moved =
@@ -274,7 +365,8 @@ inline long verlet_run(VerletSystem& s, double t0, double dt, long n_steps, doub
             break;
         }
     }
-    return step;
+    stats.steps = step;
+    return stats;
 }
 
 } // namespace confsusp

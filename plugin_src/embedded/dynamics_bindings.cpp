@@ -46,7 +46,7 @@ void register_dynamics(nb::module_& m) {
            int form, bool overlaps, bool lubricate, bool lubricate_walls, int law, double stiffness, int kind,
            double Lx, double Ly, double Lz, bool bulk, bool both_walls_move, double H,
            double y0, double y1, bool oscillatory, double gamma0, double omega, double t0,
-           double dt, long n_steps, double skin) {
+           double dt, long n_steps, double skin, bool implicit_squeeze, double squeeze_rtol) {
             const std::size_t n = radius.shape(0), np_ = partner_radius.shape(0);
             for (auto* a : {&pos, &vel, &omg, &force, &torque})
                 check_shape_n3(a->shape(0), a->shape(1), n, "state");
@@ -73,20 +73,26 @@ void register_dynamics(nb::module_& m) {
             s.ss_i = ss_i.data(), s.ss_j = ss_j.data(), s.n_ss = ss_i.shape(0);
             s.sp_i = sp_i.data(), s.sp_k = sp_k.data(), s.n_sp = sp_i.shape(0);
             s.lub = {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale),
-                     static_cast<LubricationForm>(form), overlaps};
+                     static_cast<LubricationForm>(form), overlaps, !implicit_squeeze};
             s.wall_lub = s.lub;
+            s.implicit_squeeze = implicit_squeeze;
+            if (!(squeeze_rtol > 0.0 && squeeze_rtol < 1.0))
+                throw std::invalid_argument("verlet_run: squeeze_rtol must lie in (0, 1)");
+            s.squeeze_rtol = squeeze_rtol;
             s.lubricate = lubricate, s.lubricate_walls = lubricate_walls;
             s.con = {static_cast<ContactLaw>(law), stiffness};
             s.box = make_box(kind, Lx, Ly, Lz, 0.0, 0.0);
             s.bulk = bulk, s.both_walls_move = both_walls_move;
             s.H = H, s.y0 = y0, s.y1 = y1;
             s.protocol = {oscillatory, gamma0, omega};
-            long steps;
+            VerletRunStats stats;
             {
                 nb::gil_scoped_release release;
-                steps = verlet_run(s, t0, dt, n_steps, skin, confsusp::bindings::num_threads());
+                stats = verlet_run(s, t0, dt, n_steps, skin, confsusp::bindings::num_threads());
             }
-            return steps;
+            return nb::make_tuple(stats.steps, stats.squeeze_iterations,
+                                  stats.squeeze_max_iterations);
         },
-        "Velocity-Verlet steps of the inertial integrator (see plugin_src/embedded/dynamics.hpp).");
+        "Velocity-Verlet steps of the inertial integrator (see plugin_src/embedded/dynamics.hpp);\n"
+        "returns (steps, conjugate-gradient iterations of the implicit squeeze, their maximum).");
 }

@@ -13,13 +13,6 @@
 
 namespace confsusp {
 
-inline Vec3 load(const double* a, std::size_t k) { return {a[3 * k], a[3 * k + 1], a[3 * k + 2]}; }
-inline void add_to(double* a, std::size_t k, const Vec3& v) {
-    a[3 * k] += v.x;
-    a[3 * k + 1] += v.y;
-    a[3 * k + 2] += v.z;
-}
-
 struct ForceTotals {
     Tensor3 virial_hydro, virial_contact;
     long n_lubricated = 0, n_contacts = 0;
@@ -134,13 +127,14 @@ template <bool kFast, bool kLub> struct PairEval {
     static constexpr bool fast = kFast;
     PairInputs in;
     CoefficientCache cache{};
+    int crossings = 0; // Lees-Edwards images crossed by the last pair's separation
 
     explicit PairEval(const PairInputs& inputs) : in(inputs) {}
 
     void operator()(std::size_t k, FastPairResult& res, Vec3& r_ij) {
         const std::size_t i = in.pi[k], j = in.pj[k];
         r_ij = load(in.pos, i) - load(in.pos, j);
-        const int crossings = in.box->minimum_image(r_ij);
+        crossings = in.box->minimum_image(r_ij);
         Vec3 v_j = load(in.vel, j);
         // j's image at y_j + crossings * Ly moves with the flow there
         v_j.x += static_cast<double>(crossings) * in.box->velocity_jump;
@@ -158,6 +152,8 @@ template <bool kFast, bool kLub> struct PairEval {
             res.force_contact_i = p.force_contact_i;
             res.torque_i = p.torque_i;
             res.torque_j = p.torque_j;
+            res.squeeze = p.squeeze;
+            res.normal = p.normal;
         }
     }
 };

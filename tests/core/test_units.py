@@ -44,7 +44,7 @@ def test_the_table_documents_every_model_parameter():
     dimensionless = {"name", "number_fraction", "polydispersity", "kind", "lattice",
                      "lubrication", "gap_scale", "enabled", "law", "cycles", "analysed_cycles",
                      "moving", "analysed_strain", "tolerance", "solver", "safety", "form",
-                     "overlapping"}  # fmt: skip
+                     "squeeze", "overlapping"}  # fmt: skip
     names = [f"{cls.__name__}.{f.name}" for cls in classes for f in dataclasses.fields(cls)
              if f.name not in dimensionless]  # fmt: skip
     missing = [name for name in names if name not in UNITS]

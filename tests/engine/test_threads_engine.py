@@ -51,6 +51,8 @@ INTEGRATORS = {
     # the default drag: CHOLMOD's factor of an earlier step preconditions CG
     "overdamped_reused": Overdamped(max_displacement=2e-3, max_strain_step=2e-3),
     "inertial": Inertial(stokes_number=0.01),
+    # the squeeze backward-Euler: the pairs' squeeze terms gathered in pair order
+    "inertial_implicit": Inertial(stokes_number=0.01, squeeze="implicit"),
 }
 
 

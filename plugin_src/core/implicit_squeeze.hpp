@@ -1,0 +1,196 @@
+// Implicit (backward-Euler) squeeze damping for an inertial integrator.
+//
+// The squeeze part of the pair lubrication, F_i = -c (n . (v_i - v_j) - u) n with
+// c = eta_f R_sq (and -F_i on j), damps the pair's normal relative velocity at the rate
+// c (1/m_i + 1/m_j). At the regularised gap h_min this is by far the stiffest rate of
+// the inertial model (St = 0.01: about 60 times the sliding rate), and an explicit step
+// must stay below a few times m / c. Taken implicitly over a kick of length tau,
+//
+//     (M + tau D) v' = M v + tau D u,   D = sum_k c_k b_k b_k^T,  b_k = n_k (e_i - e_j),
+//
+// the kick is unconditionally stable and dissipative, conserves momentum (every term is
+// pairwise), and has the right limit where tau c_k >> m: the pair's relative velocity
+// relaxes to the value at which the squeeze balances the other forces, the overdamped
+// answer. (An exact exponential or Shardlow-type pair update followed by an explicit
+// drift would overshoot the approach of such pairs by tau c / m.)
+//
+// The system is symmetric positive definite; it is solved by conjugate gradients with
+// the 3x3 block-Jacobi preconditioner m_i I + tau sum_k c_k n_k n_k^T, starting from v.
+// A term with j < 0 has a partner of prescribed velocity (a wall particle); u is then
+// the normal component of that velocity, and for a sphere pair the normal component of
+// the velocity offset of j's periodic image (Lees-Edwards), so that the approach rate
+// is n . (v_i - v_j) - u in both cases.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "vec3.hpp"
+
+namespace confsusp {
+
+// One pair's squeeze: F_i = -c (n . (v_i - v_j) - u) n, F_j = -F_i (j < 0: no v_j, no F_j).
+struct SqueezeTerm {
+    int32_t i = 0, j = -1;
+    Vec3 n;
+    double c = 0.0; // eta_f R_sq [force / velocity]
+    double u = 0.0; // normal velocity of the partner's frame
+};
+
+struct SqueezeSolveResult {
+    int iterations = 0;
+    double residual = 0.0; // final |r| / |r_0| (0 when r_0 = 0)
+    bool converged = true;
+};
+
+// Approach rate n . (v_i - v_j) - u of a term at velocities vel (3N).
+inline double squeeze_rate(const SqueezeTerm& t, const double* vel) {
+    Vec3 dv = load(vel, static_cast<std::size_t>(t.i));
+    if (t.j >= 0)
+        dv = dv - load(vel, static_cast<std::size_t>(t.j));
+    return dot(t.n, dv) - t.u;
+}
+
+// Replaces vel (3N) by the solution v' of (M + tau D) v' = M v + tau D u.
+// inv_mass: 1/m per sphere. rtol: residual of the momentum balance to reach, relative to
+// tau times the squeeze forces at v; max_iter: at most this many iterations (converged =
+// false beyond). correction (3N, or null): in, a first guess of v' - v (the previous
+// kick's: consecutive kicks need nearly the same); out, v' - v.
+inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>& terms,
+                                                 const double* inv_mass, std::size_t n, double tau,
+                                                 double* vel, double rtol = 1e-9,
+                                                 int max_iter = 1000,
+                                                 double* correction = nullptr) {
+    SqueezeSolveResult out;
+    const std::size_t dim = 3 * n;
+    if (terms.empty() || n == 0) {
+        if (correction)
+            std::fill(correction, correction + dim, 0.0);
+        return out;
+    }
+    // tau c and the masses once (the iterations only multiply)
+    std::vector<double> tc(terms.size()), mass(n);
+    for (std::size_t k = 0; k < terms.size(); ++k)
+        tc[k] = tau * terms[k].c;
+    for (std::size_t p = 0; p < n; ++p)
+        mass[p] = 1.0 / inv_mass[p];
+    // block-Jacobi preconditioner, stored as the inverse of each symmetric 3x3 block
+    std::vector<double> pre(6 * n, 0.0); // xx, xy, xz, yy, yz, zz
+    for (std::size_t p = 0; p < n; ++p)
+        pre[6 * p] = pre[6 * p + 3] = pre[6 * p + 5] = mass[p];
+    auto add_block = [&](std::size_t p, const Vec3& e, double w) {
+        double* b = &pre[6 * p];
+        b[0] += w * e.x * e.x, b[1] += w * e.x * e.y, b[2] += w * e.x * e.z;
+        b[3] += w * e.y * e.y, b[4] += w * e.y * e.z, b[5] += w * e.z * e.z;
+    };
+    for (std::size_t k = 0; k < terms.size(); ++k) {
+        const SqueezeTerm& t = terms[k];
+        add_block(static_cast<std::size_t>(t.i), t.n, tc[k]);
+        if (t.j >= 0)
+            add_block(static_cast<std::size_t>(t.j), t.n, tc[k]);
+    }
+    for (std::size_t p = 0; p < n; ++p) { // the inverse by cofactors (the blocks are SPD)
+        double* b = &pre[6 * p];
+        const double xx = b[0], xy = b[1], xz = b[2], yy = b[3], yz = b[4], zz = b[5];
+        const double c_xx = yy * zz - yz * yz, c_xy = xz * yz - xy * zz, c_xz = xy * yz - xz * yy;
+        const double s = 1.0 / (xx * c_xx + xy * c_xy + xz * c_xz);
+        b[0] = s * c_xx, b[1] = s * c_xy, b[2] = s * c_xz;
+        b[3] = s * (xx * zz - xz * xz), b[4] = s * (xy * xz - xx * yz),
+        b[5] = s * (xx * yy - xy * xy);
+    }
+    // y = A x = M x + tau D x (the u terms are constant: they enter the right-hand side)
+    auto apply = [&](const double* x, double* y) {
+        for (std::size_t q = 0; q < dim; ++q)
+            y[q] = mass[q / 3] * x[q];
+        for (std::size_t k = 0; k < terms.size(); ++k) {
+            const SqueezeTerm& t = terms[k];
+            const std::size_t i = static_cast<std::size_t>(t.i);
+            double w = t.n.x * x[3 * i] + t.n.y * x[3 * i + 1] + t.n.z * x[3 * i + 2];
+            if (t.j >= 0) {
+                const std::size_t j = static_cast<std::size_t>(t.j);
+                w -= t.n.x * x[3 * j] + t.n.y * x[3 * j + 1] + t.n.z * x[3 * j + 2];
+                const double a = tc[k] * w;
+                y[3 * j] -= a * t.n.x, y[3 * j + 1] -= a * t.n.y, y[3 * j + 2] -= a * t.n.z;
+            }
+            const double a = tc[k] * w;
+            y[3 * i] += a * t.n.x, y[3 * i + 1] += a * t.n.y, y[3 * i + 2] += a * t.n.z;
+        }
+    };
+    // z = P^-1 r; returns r . z
+    auto precondition = [&](const double* r, double* z) {
+        double rz = 0.0;
+        for (std::size_t p = 0; p < n; ++p) {
+            const double* b = &pre[6 * p];
+            const double rx = r[3 * p], ry = r[3 * p + 1], rz_ = r[3 * p + 2];
+            z[3 * p] = b[0] * rx + b[1] * ry + b[2] * rz_;
+            z[3 * p + 1] = b[1] * rx + b[3] * ry + b[4] * rz_;
+            z[3 * p + 2] = b[2] * rx + b[4] * ry + b[5] * rz_;
+            rz += rx * z[3 * p] + ry * z[3 * p + 1] + rz_ * z[3 * p + 2];
+        }
+        return rz;
+    };
+    // the correction x = v' - v solves A x = r_0 = tau (squeeze forces at v)
+    std::vector<double> x(dim, 0.0), r(dim, 0.0), z(dim), p(dim), q(dim);
+    for (std::size_t k = 0; k < terms.size(); ++k) {
+        const SqueezeTerm& t = terms[k];
+        const Vec3 f = (-tc[k] * squeeze_rate(t, vel)) * t.n;
+        add_to(r.data(), static_cast<std::size_t>(t.i), f);
+        if (t.j >= 0)
+            add_to(r.data(), static_cast<std::size_t>(t.j), -f);
+    }
+    double r0_sq = 0.0;
+    for (double e : r)
+        r0_sq += e * e;
+    const double r0 = std::sqrt(r0_sq);
+    if (!(r0 > 0.0)) {
+        if (correction)
+            std::fill(correction, correction + dim, 0.0);
+        return out;
+    }
+    double rn_sq = r0_sq;
+    if (correction) { // start from the guess: r = r_0 - A x
+        std::copy(correction, correction + dim, x.begin());
+        apply(x.data(), q.data());
+        rn_sq = 0.0;
+        for (std::size_t k = 0; k < dim; ++k) {
+            r[k] -= q[k];
+            rn_sq += r[k] * r[k];
+        }
+    }
+    const double stop_sq = rtol * rtol * r0_sq;
+    double rz = precondition(r.data(), z.data());
+    p = z;
+    while (rn_sq > stop_sq) {
+        if (out.iterations == max_iter) {
+            out.converged = false;
+            break;
+        }
+        ++out.iterations;
+        apply(p.data(), q.data());
+        double pq = 0.0;
+        for (std::size_t k = 0; k < dim; ++k)
+            pq += p[k] * q[k];
+        const double alpha = rz / pq;
+        rn_sq = 0.0;
+        for (std::size_t k = 0; k < dim; ++k) {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * q[k];
+            rn_sq += r[k] * r[k];
+        }
+        const double rz_new = precondition(r.data(), z.data());
+        const double beta = rz_new / rz;
+        rz = rz_new;
+        for (std::size_t k = 0; k < dim; ++k)
+            p[k] = z[k] + beta * p[k];
+    }
+    out.residual = std::sqrt(rn_sq) / r0;
+    for (std::size_t k = 0; k < dim; ++k)
+        vel[k] += x[k];
+    if (correction)
+        std::copy(x.begin(), x.end(), correction);
+    return out;
+}
+
+} // namespace confsusp
