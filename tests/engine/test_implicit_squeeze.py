@@ -177,3 +177,25 @@ def test_hoomd_engine_refuses_the_implicit_squeeze_before_importing_hoomd(tmp_pa
 
     with pytest.raises(ValueError, match="squeeze='explicit'"):
         hoomd_engine.run_shear(bulk_spec("implicit"), tmp_path / "run")
+
+
+def test_interrupted_implicit_run_resumes_to_the_same_result(tmp_path):
+    # each C++ call starts from the state alone (forces and squeeze terms re-evaluated),
+    # so a run resumed from its checkpoint repeats the uninterrupted one
+    from hoomd_confsusp.models import OscillatoryShear
+    from hoomd_confsusp.shear import _read_log, run_shear
+
+    spec = dataclasses.replace(
+        bulk_spec("implicit", L=5.0), protocol=OscillatoryShear(cycles=1.0),
+        samples_per_cycle=24, frames_per_cycle=2,
+    )  # fmt: skip
+    straight = run_shear(spec, tmp_path / "a", progress=False)
+    first = run_shear(spec, tmp_path / "b", progress=False, max_wall_time=0.0)
+    assert not first["completed"]
+    resumed = run_shear(spec, tmp_path / "b", progress=False)
+    assert resumed["completed"] and resumed["steps"] == straight["steps"]
+    la, lb = _read_log(tmp_path / "a" / "log.gsd"), _read_log(tmp_path / "b" / "log.gsd")
+    for key in ("stress_xy_hydro", "stress_xy_contact"):
+        np.testing.assert_allclose(lb[key], la[key], rtol=1e-9, atol=1e-12)
+    assert resumed["eta_star"] == pytest.approx(straight["eta_star"], rel=1e-9)
+    assert straight["time_step"] > 30 * ShearCell(bulk_spec("explicit", L=5.0)).dt_inertial
