@@ -84,7 +84,10 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
 
     The integrator is the seed's: velocity Verlet at St = 0.01 with pair forces only
     (no one-body drag, which the seed does not mention and which doubles the confined
-    pair stress; see projects/confinement/convergence/).
+    pair stress; see projects/confinement/convergence/), with the squeeze lubrication
+    taken implicitly (``Inertial(squeeze="implicit")``: the same forces, a 44 times
+    longer stable step; stresses within 0.3 % of the explicit step, about 25 times less
+    per unit strain between particle walls).
 
     Returns:
         The state points: phi = 0.52 monodisperse over :data:`SEED_GAPS`, phi = 0.38
@@ -95,8 +98,8 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
     base = ShearCellSpec(
         gap=4.0, phi=0.52, Lx=60.0, Lz=60.0, wall=SEED_WALL,
         protocol=OscillatoryShear(gamma0=1.0, cycles=10, analysed_cycles=1),
-        integrator=Inertial(stokes_number=0.01, self_drag=0.0), frames_per_cycle=10,
-        samples_per_cycle=200,
+        integrator=Inertial(stokes_number=0.01, self_drag=0.0, squeeze="implicit"),
+        frames_per_cycle=10, samples_per_cycle=200,
     )  # fmt: skip
     bulk = {"Lx": 20.0, "Lz": 20.0}
     specs = _sweep(base, SEED_GAPS, replicas, bulk)

@@ -37,6 +37,7 @@ def test_seed_preset_covers_the_papers_study():
     assert all(s.Lx == 60.0 and s.wall.particle_diameter == 0.1 for s in main)
     assert all(type(s.integrator).__name__ == "Inertial" for s in main)
     assert all(s.integrator.self_drag == 0.0 for s in main)  # pair forces only
+    assert all(s.integrator.squeeze == "implicit" for s in main)  # affordable steps
     assert all(s.protocol.cycles == 10 and s.protocol.analysed_cycles == 1 for s in main)
     assert {s.phi for s in specs} == {0.38, 0.52}
     ratios = {round(s.species[1].number_fraction, 6) for s in specs if len(s.species) == 2}
