@@ -365,13 +365,15 @@ class Inertial:
     ``m / (eta R_sq(h_min))`` and the contact period ``sqrt(m / k)``.
 
     With ``squeeze="implicit"`` the squeeze term of the pair lubrication,
-    F_i = -eta R_sq (n . (v_i - v_j)) n, is taken backward-Euler in each half kick
-    (``plugin_src/core/implicit_squeeze.hpp``): (M + dt/2 D) v' = M v, with D the
-    squeeze resistances, solved by conjugate gradients. That kick is stable at any step
-    and gives the overdamped limit of pairs whose damping time is shorter than the
-    step, so the step is set by the next stiffest rates instead: the sliding and
-    rolling lubrication at h_min (about 60 times slower than the squeeze at St = 0.01
-    for equal spheres), the contact spring and the one-body drag. Bulk and
+    F_i = -eta R_sq (n . (v_i - v_j) - u) n, is taken backward-Euler in each half kick
+    (``plugin_src/core/implicit_squeeze.hpp``): (M + dt/2 D) v' = M v + dt/2 D u, with D
+    the squeeze resistances and u the normal velocity of a partner's frame (a wall
+    particle's, a Lees-Edwards image's), solved by conjugate gradients. That kick is
+    stable at any step and gives the overdamped limit of pairs whose damping time is
+    shorter than the step, so the step is set by the next stiffest rates instead: the
+    sliding and rolling lubrication at h_min (about 60 times slower per pair than the
+    squeeze at St = 0.01 for equal spheres; counted twice for a sphere's neighbours), the
+    contact spring and the one-body drag: 22 times the explicit step. Bulk and
     particle-wall cells sheared along x (the C++ loop) only.
 
     Attributes:

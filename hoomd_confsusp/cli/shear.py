@@ -238,7 +238,7 @@ def add_parser(subparsers) -> None:
         choices=["explicit", "implicit"],
         default="explicit",
         help="inertial: the squeeze lubrication in the velocity-Verlet forces (explicit, the "
-        "seed's) or backward-Euler in each half kick (implicit: about 40 times longer steps "
+        "seed's) or backward-Euler in each half kick (implicit: about 20 times longer steps "
         "at St = 0.01; bulk and particle walls)",
     )
     g.add_argument(
@@ -318,6 +318,8 @@ def spec_from_args(args) -> ShearCellSpec:
                                     analysed_cycles=args.analysed_cycles,
                                     moving=args.moving, frequency=args.frequency,
                                     direction=args.shear_direction)  # fmt: skip
+    if args.integrator == "overdamped" and args.squeeze != "explicit":
+        raise ValueError("--squeeze: only for --integrator inertial")
     if args.integrator == "overdamped":
         integrator = Overdamped(args.max_displacement, args.max_strain_step, args.self_drag,
                                 tolerance=args.tolerance, solver=args.solver)  # fmt: skip

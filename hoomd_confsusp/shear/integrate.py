@@ -30,6 +30,14 @@ class Integration:
     #: Relative residual of the implicit squeeze's conjugate-gradient solves (of the
     #: momentum balance of each kick, relative to the squeeze impulses it removes).
     SQUEEZE_RTOL = 1e-6
+    #: With the squeeze implicit, the explicit sliding and rolling rate of a sphere is this
+    #: many times that of its stiffest pair: those resistances grow only like ln(1/xi), so
+    #: every neighbour in range adds nearly as much as the closest. Measured (phi = 0.52,
+    #: monodisperse and the seed's bidisperse r = 3, bulk and between particle walls): the
+    #: step with one pair's rate becomes unstable at 0.8-1.0 / rate, so with this factor
+    #: and safety 0.5 the default step is 3.2-4 times below the limit, about the margin of
+    #: the explicit scheme.
+    NEIGHBOUR_FACTOR = 2.0
 
     def _stable_time_step(self) -> float:
         """Time step of the inertial integrator from the stiffest damping and spring."""
@@ -56,24 +64,26 @@ class Integration:
         """Shortest damping time of what stays explicit when the squeeze is implicit.
 
         The sliding of two surfaces (through translation and rotation, levers ~ a), the
-        rolling modes at h_min, and the one-body drag; a wall particle or plane partner
-        is not integrated (no inverse mass).
+        rolling modes and their coupling at h_min, times :attr:`NEIGHBOUR_FACTOR` for a
+        sphere's other neighbours, plus the one-body drag; a wall particle or plane
+        partner is not integrated (no inverse mass).
         """
         spheres = (float(self.radii.min()), float(self.radii.max()))
         eta = self.lub.viscosity
-        rate = max(
-            float(np.max(self.drag_t / self.mass)), float(np.max(self.drag_r / self.inertia))
-        )
+        pairs = 0.0
         for ai in spheres:
             inv_mi, inv_ii = 1.0 / self._mass_of(ai), 1.0 / (0.4 * self._mass_of(ai) * ai**2)
             for aj in sizes:
                 res = pair_resistance(ai, aj, self.lub.h_min * self.lub.gap_scale_length(ai, aj))
                 inv_mj = 1.0 / self._mass_of(aj) if aj in spheres else 0.0
                 inv_ij = 1.0 / (0.4 * self._mass_of(aj) * aj**2) if aj in spheres else 0.0
-                sliding = res.shear * (inv_mi + inv_mj + ai**2 * inv_ii + aj**2 * inv_ij)
+                inv_sliding = inv_mi + inv_mj + ai**2 * inv_ii + aj**2 * inv_ij
+                sliding = res.shear * inv_sliding
                 rolling = (res.pump + abs(res.coupling) * (ai + aj)) * (inv_ii + inv_ij)
-                rate = max(rate, eta * (sliding + rolling))
-        return 1.0 / rate
+                coupling = abs(res.coupling) * inv_sliding / (ai + aj)
+                pairs = max(pairs, eta * (sliding + rolling + coupling))
+        drag = max(float(np.max(self.drag_t / self.mass)), float(np.max(self.drag_r / self.inertia)))
+        return 1.0 / (self.NEIGHBOUR_FACTOR * pairs + drag)
 
     def _mass_of(self, radius: float) -> float:
         """Mass of a suspension sphere of this radius (St = rho gammadot_0 a^2 / eta_f)."""

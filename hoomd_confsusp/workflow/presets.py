@@ -82,12 +82,14 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
         replicas: independent initial configurations per state point (the seed does not
             say; 3 gives an error bar from the spread between replicas).
 
-    The integrator is the seed's: velocity Verlet at St = 0.01 with pair forces only
-    (no one-body drag, which the seed does not mention and which doubles the confined
-    pair stress; see projects/confinement/convergence/), with the squeeze lubrication
-    taken implicitly (``Inertial(squeeze="implicit")``: the same forces, a 44 times
-    longer stable step; stresses within 0.3 % of the explicit step, about 25 times less
-    per unit strain between particle walls).
+    The model is the seed's: inertial, St = 0.01, pair forces only (no one-body drag,
+    which the seed does not mention and which doubles the confined pair stress; see
+    projects/confinement/convergence/). The seed integrates it by velocity Verlet; here
+    the squeeze lubrication is taken implicitly in each half kick
+    (``Inertial(squeeze="implicit")``: the same forces, a 22 times longer stable step,
+    stresses within 0.3 % of the explicit step; 0.87 CPU hours per cycle at H/2a = 3,
+    2,681 spheres and 180,000 wall particles, against 11.4 explicit). The non-default integrator gives these
+    state points new ids: no earlier explicit results match them.
 
     Returns:
         The state points: phi = 0.52 monodisperse over :data:`SEED_GAPS`, phi = 0.38

@@ -9,7 +9,7 @@
 //     (M + tau D) v' = M v + tau D u,   D = sum_k c_k b_k b_k^T,  b_k = n_k (e_i - e_j),
 //
 // the kick is unconditionally stable and dissipative, conserves momentum (every term is
-// pairwise), and has the right limit where tau c_k >> m: the pair's relative velocity
+// pairwise; to the solver's residual), and has the right limit where tau c_k >> m: the pair's relative velocity
 // relaxes to the value at which the squeeze balances the other forces, the overdamped
 // answer. (An exact exponential or Shardlow-type pair update followed by an explicit
 // drift would overshoot the approach of such pairs by tau c / m.)
@@ -144,6 +144,11 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
     for (double e : r)
         r0_sq += e * e;
     const double r0 = std::sqrt(r0_sq);
+    if (!std::isfinite(r0)) { // NaN or inf velocities: say so instead of "converged"
+        out.converged = false;
+        out.residual = r0;
+        return out;
+    }
     if (!(r0 > 0.0)) {
         if (correction)
             std::fill(correction, correction + dim, 0.0);
@@ -178,6 +183,10 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
             x[k] += alpha * p[k];
             r[k] -= alpha * q[k];
             rn_sq += r[k] * r[k];
+        }
+        if (!std::isfinite(rn_sq)) {
+            out.converged = false;
+            break;
         }
         const double rz_new = precondition(r.data(), z.data());
         const double beta = rz_new / rz;

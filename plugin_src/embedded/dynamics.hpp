@@ -49,7 +49,7 @@ struct VerletSystem {
     // the squeeze damping backward-Euler in each half kick (core/implicit_squeeze.hpp)
     // instead of in the explicit pair forces; lub.squeeze_in_force must then be false
     bool implicit_squeeze = false;
-    double squeeze_rtol = 1e-9; // relative residual of its conjugate-gradient solves
+    double squeeze_rtol = 1e-6; // relative residual of its conjugate-gradient solves
     double H = 1.0;              // gap between the wall surfaces
     double y0 = 0.0, y1 = 1.0;   // the surfaces
     Protocol protocol;
@@ -294,7 +294,10 @@ inline void implicit_squeeze_kick(const VerletSystem& s, const std::vector<Squee
 
 // Up to n_steps steps of size dt from time t0. threads: for the force loop (the result
 // does not depend on it). Explicit squeeze: s.force, s.torque hold F(n) on entry (the
-// caller's). Implicit squeeze: they are evaluated here at the entry state, then each
+// caller's). Implicit squeeze: they are evaluated here at the entry state (so a call
+// depends on the state alone and a resumed run repeats an uninterrupted one; where the
+// caller splits the steps into calls, at samples and neighbour rebuilds, changes the
+// trajectory at O(dt), as F(n) then uses v(n) instead of v(n - 1/2)), then each
 // half kick is followed by the backward-Euler squeeze over dt/2 at the positions of
 // that kick (x(n) for the first, x(n+1) for the second), so that the step reduces to
 // velocity Verlet where dt is small against the pair damping times.

@@ -3,7 +3,7 @@
 ``Inertial(squeeze="implicit")``: each half kick of velocity Verlet is followed by the
 backward-Euler squeeze (M + dt/2 D) v' = M v (``plugin_src/core/implicit_squeeze.hpp``).
 Checked against the exact backward-Euler update of an isolated pair written out by hand,
-the conservation of momentum, and the explicit integrator at its own (about 40 times
+the conservation of momentum, and the explicit integrator at its own (about 20 times
 shorter) step, in bulk and between particle walls.
 """
 
@@ -83,12 +83,12 @@ def mean_stress(sim, t_end, samples=40):
     return np.array(rows)[samples // 2 :].mean(axis=0)
 
 
-def test_implicit_step_is_forty_times_longer_and_gives_the_explicit_stress():
+def test_implicit_step_is_twenty_times_longer_and_gives_the_explicit_stress():
     # bulk phi = 0.5, St = 0.01, no drag (the seed's model), steady shear to strain 0.1:
     # the implicit step is set by the sliding lubrication instead of the squeeze
     explicit = ShearCell(bulk_spec("explicit"))
     implicit = ShearCell(bulk_spec("implicit"), cell=explicit.cell)
-    assert implicit.dt_inertial > 30 * explicit.dt_inertial
+    assert implicit.dt_inertial > 15 * explicit.dt_inertial
     ref, got = mean_stress(explicit, 0.1), mean_stress(implicit, 0.1)
     np.testing.assert_allclose(got[:2], ref[:2], rtol=0.02)  # hydrodynamic, contact
     assert implicit.squeeze_max_iterations > 0 and explicit.squeeze_iterations == 0
@@ -103,7 +103,7 @@ def test_implicit_step_between_particle_walls_gives_the_explicit_stress():
     explicit = ShearCell(spec)
     implicit = ShearCell(dataclasses.replace(spec, integrator=inertial("implicit")),
                          cell=explicit.cell)  # fmt: skip
-    assert implicit.dt_inertial > 30 * explicit.dt_inertial
+    assert implicit.dt_inertial > 15 * explicit.dt_inertial
     ref, got = mean_stress(explicit, 0.03, 20), mean_stress(implicit, 0.03, 20)
     np.testing.assert_allclose(got, ref, rtol=0.02)  # hydrodynamic, contact, wall traction
 
@@ -170,6 +170,8 @@ def test_state_point_and_command_line():
 
     args = build_parser().parse_args(["shear", "--integrator", "inertial", "--squeeze", "implicit"])
     assert spec_from_args(args).integrator.squeeze == "implicit"
+    with pytest.raises(ValueError, match="--squeeze: only for --integrator inertial"):
+        spec_from_args(build_parser().parse_args(["shear", "--squeeze", "implicit"]))
 
 
 def test_hoomd_engine_refuses_the_implicit_squeeze_before_importing_hoomd(tmp_path):
@@ -198,4 +200,21 @@ def test_interrupted_implicit_run_resumes_to_the_same_result(tmp_path):
     for key in ("stress_xy_hydro", "stress_xy_contact"):
         np.testing.assert_allclose(lb[key], la[key], rtol=1e-9, atol=1e-12)
     assert resumed["eta_star"] == pytest.approx(straight["eta_star"], rel=1e-9)
-    assert straight["time_step"] > 30 * ShearCell(bulk_spec("explicit", L=5.0)).dt_inertial
+    assert straight["time_step"] > 15 * ShearCell(bulk_spec("explicit", L=5.0)).dt_inertial
+
+
+def test_default_implicit_step_keeps_a_margin_below_its_stability_limit():
+    # the sliding lubrication of all a sphere's neighbours adds up (NEIGHBOUR_FACTOR):
+    # at twice the default step (safety 1, past the cap on purpose) a dense bidisperse
+    # cell still gives the default step's stress; the limit was measured at 3.2-4 times
+    from hoomd_confsusp.workflow.presets import seed_bidisperse
+
+    def stress(safety):
+        integ = inertial("implicit")
+        object.__setattr__(integ, "safety", safety)
+        spec = ShearCellSpec(gap=None, phi=0.52, Lx=7.0, Lz=7.0, species=seed_bidisperse(3),
+                             integrator=integ,
+                             protocol=SteadyShear(strain_total=0.2, analysed_strain=0.1))  # fmt: skip
+        return mean_stress(ShearCell(spec), 0.2, 16)[:2]
+
+    np.testing.assert_allclose(stress(1.0), stress(0.5), rtol=0.01)
