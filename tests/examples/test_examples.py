@@ -84,3 +84,18 @@ def test_hoomd_script_without_hoomd_says_what_to_install(tmp_path):
     assert "conda-forge" in res.stderr
     assert "Traceback" not in res.stderr
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.validation
+def test_implicit_squeeze_script_runs_and_reports_the_viscosity(tmp_path):
+    # examples/inertial_implicit_squeeze.py: one cycle on small walls (about 20 s)
+    res = subprocess.run(
+        [sys.executable, str(EXAMPLES / "inertial_implicit_squeeze.py"), "--out",
+         str(tmp_path / "run"), "--L", "5", "--cycles", "1"],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "implicit:" in res.stdout and "|eta*| =" in res.stdout
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["completed"] and summary["eta_star"] > 0
+    assert summary["spec"]["integrator"]["squeeze"] == "implicit"
