@@ -218,3 +218,12 @@ def test_default_implicit_step_keeps_a_margin_below_its_stability_limit():
         return mean_stress(ShearCell(spec), 0.2, 16)[:2]
 
     np.testing.assert_allclose(stress(1.0), stress(0.5), rtol=0.01)
+
+
+def test_command_line_refuses_squeeze_without_inertia_cleanly(tmp_path, capsys):
+    from hoomd_confsusp.cli import main
+
+    rc = main(["shear", "--squeeze", "implicit", "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--squeeze: only for --integrator inertial" in err
+    assert "Traceback" not in err and not (tmp_path / "run").exists()
