@@ -82,7 +82,8 @@ class Integration:
                 rolling = (res.pump + abs(res.coupling) * (ai + aj)) * (inv_ii + inv_ij)
                 coupling = abs(res.coupling) * inv_sliding / (ai + aj)
                 pairs = max(pairs, eta * (sliding + rolling + coupling))
-        drag = max(float(np.max(self.drag_t / self.mass)), float(np.max(self.drag_r / self.inertia)))
+        drag = max(float(np.max(self.drag_t / self.mass)),
+                   float(np.max(self.drag_r / self.inertia)))  # fmt: skip
         return 1.0 / (self.NEIGHBOUR_FACTOR * pairs + drag)
 
     def _mass_of(self, radius: float) -> float:

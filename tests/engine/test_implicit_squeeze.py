@@ -212,9 +212,9 @@ def test_default_implicit_step_keeps_a_margin_below_its_stability_limit():
     def stress(safety):
         integ = inertial("implicit")
         object.__setattr__(integ, "safety", safety)
+        protocol = SteadyShear(strain_total=0.2, analysed_strain=0.1)
         spec = ShearCellSpec(gap=None, phi=0.52, Lx=7.0, Lz=7.0, species=seed_bidisperse(3),
-                             integrator=integ,
-                             protocol=SteadyShear(strain_total=0.2, analysed_strain=0.1))  # fmt: skip
+                             integrator=integ, protocol=protocol)  # fmt: skip
         return mean_stress(ShearCell(spec), 0.2, 16)[:2]
 
     np.testing.assert_allclose(stress(1.0), stress(0.5), rtol=0.01)
