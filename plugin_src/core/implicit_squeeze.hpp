@@ -9,9 +9,9 @@
 //     (M + tau D) v' = M v + tau D u,   D = sum_k c_k b_k b_k^T,  b_k = n_k (e_i - e_j),
 //
 // the kick is unconditionally stable and dissipative, conserves momentum (every term is
-// pairwise; to the solver's residual), and has the right limit where tau c_k >> m: the pair's relative velocity
-// relaxes to the value at which the squeeze balances the other forces, the overdamped
-// answer. (An exact exponential or Shardlow-type pair update followed by an explicit
+// pairwise; to the solver's residual), and has the right limit where tau c_k >> m: the pair's
+// relative velocity relaxes to the value at which the squeeze balances the other forces, the
+// overdamped answer. (An exact exponential or Shardlow-type pair update followed by an explicit
 // drift would overshoot the approach of such pairs by tau c / m.)
 //
 // The system is symmetric positive definite; it is solved by conjugate gradients with
