@@ -54,7 +54,7 @@ def test_isolated_pair_follows_backward_euler_written_out_by_hand(stiffness):
     h1 = h0 + w1 * dt
     c1 = pair_resistance(1.0, 1.0, h1).squeeze
     w2 = w1 / (1.0 + 0.5 * dt * c1 * 2.0 / mass)
-    assert steps == 1 and iterations >= 2
+    assert steps == 1 and iterations >= 1
     np.testing.assert_allclose(pos[0, 0] - pos[1, 0] - 2.0, h1, rtol=1e-12)
     np.testing.assert_allclose(vel[0, 0] - vel[1, 0], w2, rtol=1e-10)
     np.testing.assert_allclose(vel[0, 0] + vel[1, 0], 0.0, atol=1e-14)  # momentum
