@@ -7,6 +7,9 @@ drag) on the same cell and time step (``ShearCell.dt_inertial``), one thread:
   (``hoomd.confsusp.methods.LeesEdwards`` in HOOMD-blue);
 * ``confined``: H/2a = 5 between walls of 0.2-diameter particles (the seed's 0.1 a is
   costlier), top wall oscillating (``OscillatoryWall``), wall particles not lubricating;
+* ``--squeeze implicit``: both engines take the squeeze backward-Euler
+  (``Inertial(squeeze="implicit")``, ``hoomd.confsusp.methods.Verlet(squeeze="implicit")``)
+  at their common, 20 times longer step;
 * ``seed`` (not in the default ``--cases``): the seed's cell, 60a x 60a walls of
   0.1-diameter particles that lubricate, H/2a = 3, phi = 0.52 (2,681 spheres, 180,000
   wall particles; ``--sizes`` does not apply); with the steps per cycle it gives the
@@ -34,8 +37,8 @@ from hoomd_confsusp.packing import box_for_volume_fraction
 from hoomd_confsusp.shear import ShearCell
 
 
-def spec_for(case: str, n: int) -> ShearCellSpec:
-    integ = Inertial(stokes_number=0.01, self_drag=0.0)
+def spec_for(case: str, n: int, squeeze: str = "explicit") -> ShearCellSpec:
+    integ = Inertial(stokes_number=0.01, self_drag=0.0, squeeze=squeeze)
     if case == "bulk":
         box = box_for_volume_fraction(np.ones(n), 0.50)
         return ShearCellSpec(gap=None, phi=0.50, Lx=box.Lx, Lz=box.Lz,
@@ -68,7 +71,8 @@ def hoomd_run(emb: ShearCell, sp: ShearCellSpec):
         contact=sp.contact, velocities=vel, typeid=tid,
         type_names=c.types, wall_drive=drive, lees_edwards=lees, dt=emb.dt_inertial,
         density=sp.integrator.stokes_number, volume=c.stress_volume,
-        wall_lubrication=sp.wall.lubrication,
+        wall_lubrication=sp.wall.lubrication, squeeze=sp.integrator.squeeze,
+        squeeze_rtol=emb.SQUEEZE_RTOL,
     )  # fmt: skip
     return run
 
@@ -89,36 +93,40 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--warmup", type=int, default=50)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--squeeze", nargs="+", default=["explicit"],
+                        choices=["explicit", "implicit"],
+                        help="the squeeze explicit and/or implicit (both engines)")  # fmt: skip
     args = parser.parse_args()
     if not hoomd_engine.available():
         print("HOOMD-blue with the hoomd.confsusp component is not importable: nothing to time")
         return
     set_num_threads(1)
     rows = []
-    for case in args.cases:
-        for n in [None] if case == "seed" else args.sizes:
-            sp = spec_for(case, n)
-            emb = ShearCell(sp)
-            run = hoomd_run(emb, sp)
-            sim = run.simulation
-            n_wall = sum(w.n for w in emb.cell.walls)
-            emb.advance(1e6, max_steps=args.warmup)
-            sim.run(args.warmup)
+    cases = [(c, n, q) for c in args.cases for n in ([None] if c == "seed" else args.sizes)
+             for q in args.squeeze]  # fmt: skip
+    for case, n, squeeze in cases:
+        sp = spec_for(case, n, squeeze)
+        emb = ShearCell(sp)
+        run = hoomd_run(emb, sp)
+        sim = run.simulation
+        n_wall = sum(w.n for w in emb.cell.walls)
+        emb.advance(1e6, max_steps=args.warmup)
+        sim.run(args.warmup)
 
-            def emb_steps(k, emb=emb):
-                emb.advance(1e6, max_steps=k)
+        def emb_steps(k, emb=emb):
+            emb.advance(1e6, max_steps=k)
 
-            e_wall, e_cpu = timed(emb_steps, args.steps, args.repeats)
-            h_wall, h_cpu = timed(sim.run, args.steps, args.repeats)
-            # a cycle of the oscillatory cases, a unit strain of the steady one
-            period = getattr(sp.protocol, "period", 1.0)
-            hours = h_wall * period / emb.dt_inertial / 3.6e6
-            rows.append([case, emb.n, n_wall, f"{emb.dt_inertial:.3g}", f"{e_wall:.3g}",
-                         f"{h_wall:.3g}", f"{h_wall / e_wall:.2f}", f"{e_cpu:.3g}",
-                         f"{h_cpu:.3g}", f"{hours:.3g}", f"{peak_memory_mib():.0f}",
-                         f"{os.getloadavg()[0]:.2f}"])  # fmt: skip
+        e_wall, e_cpu = timed(emb_steps, args.steps, args.repeats)
+        h_wall, h_cpu = timed(sim.run, args.steps, args.repeats)
+        # a cycle of the oscillatory cases, a unit strain of the steady one
+        period = getattr(sp.protocol, "period", 1.0)
+        hours = h_wall * period / emb.dt_inertial / 3.6e6
+        rows.append([case, squeeze, emb.n, n_wall, f"{emb.dt_inertial:.3g}", f"{e_wall:.3g}",
+                     f"{h_wall:.3g}", f"{h_wall / e_wall:.2f}", f"{e_cpu:.3g}",
+                     f"{h_cpu:.3g}", f"{hours:.3g}", f"{peak_memory_mib():.0f}",
+                     f"{os.getloadavg()[0]:.2f}"])  # fmt: skip
     version = hoomd_engine._import_hoomd().version.version
-    print_table(["case", "N", "walls", "dt", "embedded ms", "HOOMD ms", "ratio",
+    print_table(["case", "squeeze", "N", "walls", "dt", "embedded ms", "HOOMD ms", "ratio",
                  "emb CPU ms", "HOOMD CPU ms", "HOOMD h/cycle", "peak MiB", "load"], rows,
                 f"ms per step, one thread; HOOMD-blue {version}\nmachine: {machine()}")  # fmt: skip
 

@@ -145,6 +145,8 @@ class HoomdRun:
         type_names: particle type names.
         lees_edwards: the ``hoomd.confsusp.methods.LeesEdwards`` method of a
             Lees-Edwards box (None for a slab).
+        spheres: the method that integrates the suspension spheres (``LeesEdwards``,
+            ``hoomd.confsusp.methods.Verlet`` or ``hoomd.md.methods.ConstantVolume``).
     """
 
     simulation: object
@@ -154,6 +156,7 @@ class HoomdRun:
     volume: float
     type_names: list
     lees_edwards: object = None
+    spheres: object = None
 
     def stress(self) -> dict:
         """Current hydrodynamic and contact stress tensors, (3, 3) arrays."""
@@ -308,13 +311,16 @@ def build_simulation(
     domain_decomposition=None,
     timestep: int = 0,
     t0_step: int | None = None,
+    squeeze: str = "explicit",
+    squeeze_rtol: float = 1e-6,
 ):
     """A ``hoomd.Simulation`` of the lubrication-repulsion model.
 
     Suspension particles (types not starting with ``"wall"``) are integrated with
     velocity Verlet including rotations (``hoomd.md.methods.ConstantVolume`` without a
-    thermostat); particles of types ``"wall_bottom"`` and ``"wall_top"`` follow
-    ``wall_drive`` (or stay at rest if it is None). Pairs of two wall particles do not
+    thermostat, or ``hoomd.confsusp.methods.Verlet`` with the squeeze implicit);
+    particles of types ``"wall_bottom"`` and ``"wall_top"`` follow ``wall_drive`` (or
+    stay at rest if it is None). Pairs of two wall particles do not
     interact.
 
     Args:
@@ -345,6 +351,10 @@ def build_simulation(
             HOOMD-blue's choice), passed to ``create_state_from_snapshot``.
         timestep: the simulation's first step (a resumed run's).
         t0_step: step at which the drives' time is 0 (None: the first step of the run).
+        squeeze: ``"explicit"`` or ``"implicit"`` (the squeeze lubrication backward-Euler
+            after each half kick, the embedded engine's ``Inertial(squeeze="implicit")``;
+            needs the lubrication enabled).
+        squeeze_rtol: relative residual of the implicit kicks' conjugate gradients.
 
     Returns:
         :class:`HoomdRun`.
@@ -357,6 +367,10 @@ def build_simulation(
             "HOOMD component (it has the seed's model only); use the embedded engine"
         )
     con = contact or ContactModel()
+    if squeeze not in ("explicit", "implicit"):
+        raise ValueError(f"squeeze must be 'explicit' or 'implicit', got {squeeze!r}")
+    if squeeze == "implicit" and not lub.enabled:
+        raise ValueError("squeeze='implicit' needs the lubrication (lubrication.enabled)")
     vol = box.volume if volume is None else _validate.positive("volume", volume)
     snap = make_snapshot(
         positions,
@@ -424,11 +438,19 @@ def build_simulation(
                                               drive.strain_amplitude),
             omega=_validate.finite("lees_edwards.omega", drive.omega),
             shear_rate=_validate.finite("lees_edwards.shear_rate", rate),
+            squeeze=squeeze, squeeze_rtol=squeeze_rtol,
         )  # fmt: skip
         methods.append(le_method)
     elif lees_edwards is not None:
         raise ValueError("lees_edwards: only a Lees-Edwards box is sheared this way (the box "
                          "is a slab; drive its walls with wall_drive)")  # fmt: skip
+    elif fluid and squeeze == "implicit":
+        spheres = hoomd.filter.Type(fluid)
+        methods.append(
+            hoomd.confsusp.methods.Verlet(
+                filter=spheres, squeeze=squeeze, squeeze_rtol=squeeze_rtol
+            )
+        )
     elif fluid:
         methods.append(hoomd.md.methods.ConstantVolume(filter=hoomd.filter.Type(fluid)))
     bottom = top = None
@@ -463,6 +485,7 @@ def build_simulation(
         volume=vol,
         type_names=names,
         lees_edwards=le_method,
+        spheres=methods[0] if fluid else None,
     )
 
 
@@ -660,12 +683,6 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
         )
     if getattr(p, "direction", 0.0) != 0.0:
         raise ValueError("the HOOMD engine shears along x only (protocol.direction = 0)")
-    if integ.squeeze != "explicit":
-        raise ValueError(
-            "the HOOMD engine integrates the squeeze explicitly (velocity Verlet): use "
-            "integrator=Inertial(squeeze='explicit'), or the embedded engine for the "
-            "implicit squeeze"
-        )
     hoomd = _import_hoomd()
     t_wall0, t_cpu0 = time.perf_counter(), time.process_time()
     out = pathlib.Path(out_dir)
@@ -707,7 +724,7 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
         typeid=tid, type_names=emb.cell.types,
         wall_drive=drive, lees_edwards=lees, dt=dt, density=integ.stokes_number,
         volume=emb.cell.stress_volume, wall_lubrication=spec.wall.lubrication, timestep=start,
-        t0_step=0,
+        t0_step=0, squeeze=integ.squeeze, squeeze_rtol=emb.SQUEEZE_RTOL,
     )  # fmt: skip
     sim = run.simulation
     if start:
@@ -770,7 +787,11 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
         "wall_time_s": time.perf_counter() - t_wall0,
         "cpu_time_s": time.process_time() - t_cpu0,
         "mpi_ranks": sim.device.communicator.num_ranks,
+        "time_step": dt,
     }
+    if integ.squeeze == "implicit":
+        # conjugate-gradient iterations of the implicit squeeze (this segment's kicks)
+        summary["squeeze_iterations_max"] = run.spheres.squeeze_max_iterations
     if completed and sim.device.communicator.rank == 0:
         log = _read_log(logf)
         n = len(log["time"])

@@ -43,7 +43,8 @@ set(_confsusp_sources
     PairForces.cc
     HeyesMelroseUpdater.cc
     OscillatoryWall.cc
-    LeesEdwards.cc)
+    LeesEdwards.cc
+    ImplicitSqueeze.cc)
 
 hoomd_add_module(_${COMPONENT_NAME} SHARED ${_confsusp_sources} NO_EXTRAS)
 add_library(HOOMD::_${COMPONENT_NAME} ALIAS _${COMPONENT_NAME})

@@ -11,10 +11,26 @@ namespace hoomd
 namespace confsusp
     {
 
+SphereVerlet::SphereVerlet(std::shared_ptr<SystemDefinition> sysdef,
+                           std::shared_ptr<ParticleGroup> group)
+    : md::IntegrationMethodTwoStep(sysdef, group)
+    {
+    }
+
+void SphereVerlet::setImplicitSqueeze(std::shared_ptr<LubricationForce> force, double rtol)
+    {
+    if (m_squeeze) // the previous force evaluates its squeeze again
+        m_squeeze->force->setImplicitSqueeze(false);
+    m_squeeze.reset();
+    if (!force)
+        return;
+    m_squeeze = std::make_unique<ImplicitSqueeze>(m_sysdef, m_group, force, rtol);
+    }
+
 LeesEdwards::LeesEdwards(std::shared_ptr<SystemDefinition> sysdef,
                          std::shared_ptr<ParticleGroup> group,
                          uint64_t t0)
-    : md::IntegrationMethodTwoStep(sysdef, group),
+    : SphereVerlet(sysdef, group),
       t0_step(t0)
     {
     }
@@ -72,29 +88,22 @@ void check_isotropic(const Scalar3& I)
     }
     } // namespace
 
-void LeesEdwards::integrateStepOne(uint64_t timestep)
+void SphereVerlet::integrateStepOne(uint64_t timestep)
     {
-    // The box of step + 1 first, so that the new positions are wrapped with it.
-    applyStrain(timestep + 1);
+    beginStep(timestep);
     const unsigned int n = m_group->getNumMembers();
     const Scalar dt = m_deltaT;
     // the global box: under MPI a crossing of the global y faces must happen here, where the
     // velocity is shifted, not in the migration that follows (the domain box does not wrap)
     const BoxDim box = m_pdata->getGlobalBox();
-    const double jump = shearRate(timestep + 1) * double(m_pdata->getGlobalBox().getL().y);
+    const double jump = velocityJump(timestep);
         {
-        ArrayHandle<Scalar4> h_pos(m_pdata->getPositions(),
-                                   access_location::host,
-                                   access_mode::readwrite);
         ArrayHandle<Scalar4> h_vel(m_pdata->getVelocities(),
                                    access_location::host,
                                    access_mode::readwrite);
         ArrayHandle<Scalar3> h_accel(m_pdata->getAccelerations(),
                                      access_location::host,
                                      access_mode::read);
-        ArrayHandle<int3> h_image(m_pdata->getImages(),
-                                  access_location::host,
-                                  access_mode::readwrite);
         for (unsigned int k = 0; k < n; ++k)
             {
             const unsigned int i = m_group->getMemberIndex(k);
@@ -102,13 +111,31 @@ void LeesEdwards::integrateStepOne(uint64_t timestep)
             v.x += Scalar(0.5) * h_accel.data[i].x * dt;
             v.y += Scalar(0.5) * h_accel.data[i].y * dt;
             v.z += Scalar(0.5) * h_accel.data[i].z * dt;
+            }
+        }
+    if (m_squeeze)
+        m_squeeze->kick(0.5 * double(dt), false);
+        {
+        ArrayHandle<Scalar4> h_pos(m_pdata->getPositions(),
+                                   access_location::host,
+                                   access_mode::readwrite);
+        ArrayHandle<Scalar4> h_vel(m_pdata->getVelocities(),
+                                   access_location::host,
+                                   access_mode::readwrite);
+        ArrayHandle<int3> h_image(m_pdata->getImages(),
+                                  access_location::host,
+                                  access_mode::readwrite);
+        for (unsigned int k = 0; k < n; ++k)
+            {
+            const unsigned int i = m_group->getMemberIndex(k);
+            Scalar4& v = h_vel.data[i];
             h_pos.data[i].x += v.x * dt;
             h_pos.data[i].y += v.y * dt;
             h_pos.data[i].z += v.z * dt;
             const int image_y = h_image.data[i].y;
             box.wrap(h_pos.data[i], h_image.data[i]);
-            // a crossing of the y faces: the particle now moves relative to the neighbouring
-            // (sheared) copy of the box, whose x velocity differs by gammadot Ly
+            // a crossing of the y faces of a sheared box: the particle now moves relative to
+            // the neighbouring copy of the box, whose x velocity differs by gammadot Ly
             const int crossed = h_image.data[i].y - image_y;
             if (crossed != 0)
                 v.x -= Scalar(crossed * jump);
@@ -118,7 +145,7 @@ void LeesEdwards::integrateStepOne(uint64_t timestep)
         kickSpins(true);
     }
 
-void LeesEdwards::integrateStepTwo(uint64_t)
+void SphereVerlet::integrateStepTwo(uint64_t)
     {
     const unsigned int n = m_group->getNumMembers();
     const Scalar dt = m_deltaT;
@@ -146,11 +173,13 @@ void LeesEdwards::integrateStepTwo(uint64_t)
             v.z += Scalar(0.5) * a.z * dt;
             }
         }
+    if (m_squeeze)
+        m_squeeze->kick(0.5 * double(dt), true);
     if (m_aniso)
         kickSpins(false);
     }
 
-void LeesEdwards::kickSpins(bool turn)
+void SphereVerlet::kickSpins(bool turn)
     {
     // half a kick of the torque on the space-frame angular momentum; in the first half
     // step also the free rotation, which for an isotropic sphere keeps L and turns the
@@ -198,9 +227,15 @@ namespace detail
     {
 void export_LeesEdwards(pybind11::module& m)
     {
-    pybind11::class_<LeesEdwards,
+    pybind11::class_<SphereVerlet,
                      md::IntegrationMethodTwoStep,
-                     std::shared_ptr<LeesEdwards>>(m, "LeesEdwards")
+                     std::shared_ptr<SphereVerlet>>(m, "SphereVerlet")
+        .def(pybind11::init<std::shared_ptr<SystemDefinition>, std::shared_ptr<ParticleGroup>>())
+        .def("setImplicitSqueeze", &SphereVerlet::setImplicitSqueeze)
+        .def("hasImplicitSqueeze", &SphereVerlet::hasImplicitSqueeze)
+        .def("getSqueezeIterations", &SphereVerlet::getSqueezeIterations)
+        .def("getSqueezeMaxIterations", &SphereVerlet::getSqueezeMaxIterations);
+    pybind11::class_<LeesEdwards, SphereVerlet, std::shared_ptr<LeesEdwards>>(m, "LeesEdwards")
         .def(pybind11::init<std::shared_ptr<SystemDefinition>,
                             std::shared_ptr<ParticleGroup>,
                             uint64_t>())

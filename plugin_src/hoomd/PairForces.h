@@ -6,6 +6,7 @@
 #include "ConfsuspCommon.h"
 #include "core/pair_kernel.hpp"
 #include "core/pair_physics.hpp"
+#include "core/vec3.hpp"
 
 #include <hoomd/ForceCompute.h>
 #include <hoomd/md/NeighborList.h>
@@ -14,8 +15,8 @@
 
 #include <array>
 #include <memory>
-#include <vector>
 #include <string>
+#include <vector>
 
 namespace hoomd
     {
@@ -27,7 +28,7 @@ namespace confsusp
 /// F_ij the force on i) of the last evaluation.
 class PYBIND11_EXPORT PairForceBase : public ForceCompute
     {
-    public:
+public:
     PairForceBase(std::shared_ptr<SystemDefinition> sysdef,
                   std::shared_ptr<md::NeighborList> nlist);
     virtual ~PairForceBase() = default;
@@ -68,13 +69,16 @@ class PYBIND11_EXPORT PairForceBase : public ForceCompute
     /// sigma = -W / V of the last evaluation (row-major 9 numbers).
     pybind11::list getStress();
 
-    protected:
+protected:
     double m_volume = 0.0;
     std::vector<double> m_radius; // radii of the local and ghost particles, this step
     std::shared_ptr<md::NeighborList> m_nlist;
     TypePairRange m_range;
-    std::array<double, 9> m_W {};
+    std::array<double, 9> m_W{};
     std::vector<::confsusp::Vec3> m_type_force; // total force per particle type
+    // forces applied outside the evaluation (the implicit squeeze): added to the totals
+    std::array<double, 9> m_W_squeeze{};
+    std::vector<::confsusp::Vec3> m_type_force_squeeze;
     uint64_t m_last_step = 0;
     bool m_have_result = false;
     unsigned long m_n_pairs = 0; // pairs that interacted in the last evaluation
@@ -83,10 +87,23 @@ class PYBIND11_EXPORT PairForceBase : public ForceCompute
     void begin(uint64_t timestep, const std::function<double(double, double)>& extra);
     };
 
+/// The squeeze of one lubricated pair, as an implicit integrator needs it: the particles
+/// by tag (tag_a < tag_b), n and r = x_a - x_b (the image used) from b to a, the squeeze
+/// coefficient c = eta_f R_sq, the normal velocity u_image of b's periodic image relative
+/// to b (a sheared box), and the normal velocities n . v of both ends at the evaluation
+/// (a prescribed end, such as a wall particle, keeps that velocity through the kick).
+/// The approach rate is n . (v_a - v_b) - u_image.
+struct SqueezeRecord
+    {
+    unsigned int tag_a = 0, tag_b = 0, type_a = 0, type_b = 0;
+    ::confsusp::Vec3 n, r;
+    double c = 0.0, u_image = 0.0, vn_a = 0.0, vn_b = 0.0;
+    };
+
 /// Pairwise lubrication (squeeze, shear, pump) between near-contacting spheres.
 class PYBIND11_EXPORT LubricationForce : public PairForceBase
     {
-    public:
+public:
     LubricationForce(std::shared_ptr<SystemDefinition> sysdef,
                      std::shared_ptr<md::NeighborList> nlist);
 
@@ -126,11 +143,51 @@ class PYBIND11_EXPORT LubricationForce : public PairForceBase
         m_image_shear_rate = v;
         }
 
-    protected:
+    /// Leave the squeeze out of the force, for an integration method that applies it
+    /// implicitly (see ImplicitSqueeze.h); the force then records squeezeRecords().
+    bool getImplicitSqueeze() const
+        {
+        return !m_lub.squeeze_in_force;
+        }
+    void setImplicitSqueeze(bool on)
+        {
+        m_lub.squeeze_in_force = !on;
+        if (!on)
+            clearSqueezeTotals();
+        }
+
+    /// The squeeze records of the last evaluation, of every rank (the same list, sorted by
+    /// (tag_a, tag_b), on every rank).
+    const std::vector<SqueezeRecord>& squeezeRecords() const
+        {
+        return m_squeeze_records;
+        }
+
+    /// The squeeze's share of W and of the type forces, from the implicit kick that ends a
+    /// step (at its velocities); added to what getVirialTensor, getStress and getTypeForce
+    /// report, since the squeeze is not in the evaluated forces.
+    void setSqueezeTotals(const std::array<double, 9>& W,
+                          const std::vector<::confsusp::Vec3>& type_force)
+        {
+        m_W_squeeze = W;
+        m_type_force_squeeze = type_force;
+        }
+    void clearSqueezeTotals()
+        {
+        m_W_squeeze.fill(0.0);
+        m_type_force_squeeze.clear();
+        }
+
+protected:
     void computeForces(uint64_t timestep) override;
+
+    /// Gather the records of all ranks and sort them (tag order: the same list whatever
+    /// the domain decomposition).
+    void finishSqueezeRecords();
 
     ::confsusp::LubricationParams m_lub;
     double m_image_shear_rate = 0.0;
+    std::vector<SqueezeRecord> m_squeeze_records;
     std::vector<::confsusp::Vec3> m_omega; // space-frame angular velocities of this step
 #ifdef ENABLE_MPI
     std::vector<::confsusp::Vec3> m_omega_by_tag; // every particle's, under MPI
@@ -141,9 +198,8 @@ class PYBIND11_EXPORT LubricationForce : public PairForceBase
 /// Repulsive contact (Hookean or Hertzian) between overlapping spheres.
 class PYBIND11_EXPORT ContactForce : public PairForceBase
     {
-    public:
-    ContactForce(std::shared_ptr<SystemDefinition> sysdef,
-                 std::shared_ptr<md::NeighborList> nlist);
+public:
+    ContactForce(std::shared_ptr<SystemDefinition> sysdef, std::shared_ptr<md::NeighborList> nlist);
 
 #ifdef ENABLE_MPI
     CommFlags getRequestedCommFlags(uint64_t timestep) override;
@@ -167,7 +223,7 @@ class PYBIND11_EXPORT ContactForce : public PairForceBase
         return m_overlap_max;
         }
 
-    protected:
+protected:
     void computeForces(uint64_t timestep) override;
 
     ::confsusp::ContactParams m_con;

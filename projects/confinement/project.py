@@ -143,10 +143,36 @@ def shear_threads(job):
     return 1
 
 
+HOOMD_ENGINE = "hoomd_confsusp.hoomd_engine:run_shear"
+
+
+def shear_ranks(job):
+    """MPI ranks of one shear job: ``CONFSUSP_SHEAR_RANKS`` (default 0: no MPI launcher).
+
+    Only the HOOMD-blue engine (``CONFSUSP_SHEAR_ENGINE=hoomd_confsusp.hoomd_engine:run_shear``)
+    runs a shear on several ranks; with 2 or more flow launches the operation as
+    ``mpiexec -n N python project.py exec shear <job>`` (``run`` and ``submit`` alike) and
+    the job's records are written by rank 0.
+    """
+    raw = os.environ.get("CONFSUSP_SHEAR_RANKS", "0")
+    try:
+        ranks = int(raw)
+    except ValueError:
+        raise ValueError(f"CONFSUSP_SHEAR_RANKS={raw!r}: give a number of MPI ranks") from None
+    if ranks < 0:
+        raise ValueError(f"CONFSUSP_SHEAR_RANKS={ranks}: give 0 or more MPI ranks")
+    if ranks > 1 and os.environ.get("CONFSUSP_SHEAR_ENGINE") != HOOMD_ENGINE:
+        raise ValueError(
+            f"CONFSUSP_SHEAR_RANKS={ranks} needs the HOOMD-blue engine: export "
+            f"CONFSUSP_SHEAR_ENGINE={HOOMD_ENGINE} (the embedded engine runs on one process)"
+        )
+    return ranks if ranks > 1 else 0
+
+
 @Confinement.pre(not_failed)
 @Confinement.pre.after(relax)
 @Confinement.post(J.is_sheared)
-@Confinement.operation(directives={"np": 1, "omp_num_threads": shear_threads,
+@Confinement.operation(directives={"nranks": shear_ranks, "omp_num_threads": shear_threads,
                                    "walltime": shear_walltime, "memory": "4g"})  # fmt: skip
 def shear(job):
     """Run (or resume) the shear; the engine checkpoints every frame."""

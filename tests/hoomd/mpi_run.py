@@ -1,7 +1,10 @@
 """Run a small cell in HOOMD-blue with the component, serially or under mpirun, and save the
 final state (by particle tag) and the logged stresses: the helper of test_hoomd_mpi.py.
 
-Usage: [mpirun -n R] python mpi_run.py {confined,bulk,brownian} STEPS OUT.npz [NX NY NZ]
+Usage: [mpirun -n R] python mpi_run.py CASE STEPS OUT.npz [NX NY NZ]
+
+CASE: confined, bulk, brownian, or confined_implicit, bulk_implicit (the squeeze taken
+implicitly, with spheres 100 times lighter, so that the explicit step would be unstable).
 """
 
 import sys
@@ -19,6 +22,8 @@ def build(case, decomposition):
     from hoomd_confsusp.packing import random_packing
 
     rng = np.random.default_rng(3)
+    implicit = case.endswith("_implicit")
+    case = case.removesuffix("_implicit")
     if case == "brownian":
         return build_brownian(rng, decomposition)
     lub = LubricationModel(h_max=0.5)
@@ -54,7 +59,9 @@ def build(case, decomposition):
     run = hoomd_engine.build_simulation(
         pos, rad, box, lubrication=lub, contact=con, velocities=vel, angular_velocities=omega,
         typeid=typeid, type_names=types, wall_drive=drive, lees_edwards=lees, dt=2e-4,
-        density=5.0, wall_lubrication=True, device=device, domain_decomposition=decomposition,
+        density=0.05 if implicit else 5.0, wall_lubrication=True, device=device,
+        domain_decomposition=decomposition, squeeze="implicit" if implicit else "explicit",
+        squeeze_rtol=1e-12,
     )  # fmt: skip
     return run
 

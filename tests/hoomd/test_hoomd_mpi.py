@@ -7,7 +7,11 @@ logged stresses (every 100 steps, from a log writer inside the run):
 * confined: 80 bidisperse spheres between two walls of 144 particles each, lubricating
   walls, top wall oscillating (``OscillatoryWall``), decompositions along z and x-z;
 * bulk: 120 bidisperse spheres in a sheared Lees-Edwards box (``LeesEdwards``), split
-  along y as well, so that ghosts cross the sheared boundary.
+  along y as well, so that ghosts cross the sheared boundary;
+* both again with the squeeze implicit (``squeeze="implicit"``, spheres 100 times
+  lighter, beyond the explicit step's limit): every rank gathers the squeeze terms and
+  the spheres' velocities and solves the whole system in tag order, so the kick does not
+  depend on the decomposition (solver tolerance 1e-12 here).
 
 Positions, velocities, angular momenta and stresses agree to round-off (measured 1e-15
 to 1e-12; tolerance 1e-10 of each array's largest entry). What makes this work: ghosts'
@@ -76,13 +80,15 @@ def _run(tmp, case, ranks=None, decomposition=None):
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("serial")
-    return {case: _run(tmp, case) for case in ("confined", "bulk", "brownian")}
+    cases = ("confined", "bulk", "brownian", "confined_implicit", "bulk_implicit")
+    return {case: _run(tmp, case) for case in cases}
 
 
 @pytest.mark.parametrize(
     "case, ranks, decomposition",
     [("confined", 2, (1, 1, 2)), ("confined", 4, (2, 1, 2)),
-     ("bulk", 2, (1, 2, 1)), ("bulk", 4, (2, 2, 1))],
+     ("bulk", 2, (1, 2, 1)), ("bulk", 4, (2, 2, 1)),
+     ("confined_implicit", 2, (1, 1, 2)), ("bulk_implicit", 4, (2, 2, 1))],
 )  # fmt: skip
 def test_domain_decomposition_gives_the_serial_trajectory(
     serial, tmp_path, case, ranks, decomposition
@@ -97,7 +103,7 @@ def test_domain_decomposition_gives_the_serial_trajectory(
     for name in ("velocity", "angmom", "stresses"):
         scale = np.abs(ref[name]).max()
         assert np.abs(got[name] - ref[name]).max() < SAME * scale, name
-    if case == "bulk":
+    if case.startswith("bulk"):
         assert np.abs(ref["image"][:, 1]).sum() > 0  # spheres crossed the sheared faces
 
 
@@ -115,9 +121,12 @@ def test_heyes_melrose_under_domain_decomposition(serial, tmp_path, ranks, decom
     assert np.abs(got["stresses"] - ref["stresses"]).max() < SAME * scale
 
 
-def test_a_signac_jobs_shear_runs_on_two_ranks(tmp_path):
-    # the row recipe (docs/engines/hoomd.md): the shear action launched on 2 ranks with the
-    # HOOMD engine; rank 0 alone writes the job's records, and the result is the serial one
+@pytest.mark.parametrize("launcher", ["row", "flow"])
+def test_a_signac_jobs_shear_runs_on_two_ranks(tmp_path, launcher):
+    # the shear launched on 2 ranks with the HOOMD engine, as row's recipe does it
+    # (docs/engines/hoomd.md: the shear action under the mpi launcher) and as signac-flow
+    # does with CONFSUSP_SHEAR_RANKS=2 (`mpiexec -n 2 python project.py exec shear <id>`);
+    # rank 0 alone writes the job's records, and the result is the serial one
     import json
 
     import signac
@@ -138,11 +147,19 @@ def test_a_signac_jobs_shear_runs_on_two_ranks(tmp_path):
         ops.relax_unguarded(job)
     engine = "hoomd_confsusp.hoomd_engine:run_shear"
     ops.shear_unguarded(jobs[0], progress=False, engine=engine)
-    code = ("import signac, sys; from hoomd_confsusp.workflow import operations as ops; "
-            f"job = signac.get_project({str(roots[1])!r}).open_job(id={jobs[1].id!r}); "
-            f"ops.shear_unguarded(job, progress=False, engine={engine!r})")  # fmt: skip
-    res = subprocess.run(_mpi_prefix(2) + [sys.executable, "-c", code], capture_output=True,
-                         text=True, timeout=600, env=_env())  # fmt: skip
+    if launcher == "row":
+        code = ("import signac, sys; from hoomd_confsusp.workflow import operations as ops; "
+                f"job = signac.get_project({str(roots[1])!r}).open_job(id={jobs[1].id!r}); "
+                f"ops.shear_unguarded(job, progress=False, engine={engine!r})")  # fmt: skip
+        cmd, cwd, env = [sys.executable, "-c", code], None, _env()
+    else:
+        project = Path(__file__).resolve().parents[2] / "projects" / "confinement"
+        cmd = [sys.executable, str(project / "project.py"), "exec", "shear", jobs[1].id]
+        env = dict(_env(), CONFSUSP_PROJECT=str(roots[1]), CONFSUSP_SHEAR_ENGINE=engine,
+                   CONFSUSP_SHEAR_RANKS="2")  # fmt: skip
+        cwd = str(tmp_path)
+    res = subprocess.run(_mpi_prefix(2) + cmd, capture_output=True, text=True, timeout=600,
+                         env=env, cwd=cwd)  # fmt: skip
     assert res.returncode == 0, res.stderr[-3000:]
     done = json.loads(Path(jobs[1].fn("shear_complete.json")).read_text())
     assert done["mpi_ranks"] == 2 and done["engine"] == engine

@@ -125,6 +125,24 @@ def test_submit_pretend_renders_the_slurm_template(env, tmp_path):
     assert "project.py run -o shear -j" in out
 
 
+def test_shear_ranks_launch_the_hoomd_engine_under_mpi(env):
+    # CONFSUSP_SHEAR_RANKS with the HOOMD engine: flow runs the shear as an MPI command
+    small_init(env)
+    run(["project.py", "run", "-o", "build", "relax"], env)
+    hoomd_env = dict(env, CONFSUSP_SHEAR_ENGINE="hoomd_confsusp.hoomd_engine:run_shear",
+                     CONFSUSP_SHEAR_RANKS="2")  # fmt: skip
+    r = run(["project.py", "run", "-o", "shear", "--pretend"], hoomd_env)
+    lines = [ln for ln in r.stdout.splitlines() if "exec shear" in ln]
+    assert lines and all("mpiexec -n 2 " in ln for ln in lines)
+    # the embedded engine on several ranks would run the same job twice: refused
+    r = run(["project.py", "run", "-o", "shear", "--pretend"], dict(env, CONFSUSP_SHEAR_RANKS="2"),
+            check=False)  # fmt: skip
+    assert r.returncode != 0 and "needs the HOOMD-blue engine" in r.stderr
+    # the default: no launcher
+    r = run(["project.py", "run", "-o", "shear", "--pretend"], env)
+    assert "mpiexec" not in r.stdout
+
+
 @pytest.mark.skipif(shutil.which("sbatch") is not None, reason="a SLURM machine")
 def test_submit_on_a_workstation_says_what_works(env):
     # issue 15: NoSchedulerError was a traceback; it now names the commands that work
