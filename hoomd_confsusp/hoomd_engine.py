@@ -714,8 +714,15 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
     ckpt = out / "checkpoint.gsd"
     start = 0
     if ckpt.exists():
-        with gsd.hoomd.open(str(ckpt), "r") as f:
-            frame = f[-1]
+        try:
+            with gsd.hoomd.open(str(ckpt), "r") as f:
+                frame = f[-1]
+        except (IndexError, RuntimeError, OSError, ValueError) as err:
+            # killed while HOOMD-blue rewrote it in place (truncate mode)
+            raise ValueError(
+                f"{ckpt}: unreadable or empty checkpoint ({err!r}); the run cannot resume "
+                "from it: move the folder aside to start over"
+            ) from None
         start = int(frame.configuration.step)
     run = build_simulation(
         pos, rad, emb.box_at(0.0) if spec.bulk else emb.cell.box, lubrication=spec.lubrication,
@@ -765,6 +772,10 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
     stopped = False
     while sim.timestep < total_steps:
         sim.run(min(frame_period, total_steps - sim.timestep))
+        # to disk at every frame: HOOMD-blue's GSD writers buffer, and a killed run must
+        # not leave a checkpoint ahead of its logs
+        for w in writers:
+            w.flush()
         if progress and sim.device.communicator.rank == 0:
             print(f"hoomd engine: step {sim.timestep} of {total_steps}", file=sys.stderr)
         if max_wall_time is not None and time.perf_counter() - t_wall0 > max_wall_time:

@@ -75,6 +75,52 @@ def test_a_stopped_run_resumes(tmp_path):
     assert again["eta_star"] == pytest.approx(whole["eta_star"], rel=1e-3)
 
 
+def test_a_killed_run_keeps_its_logs_up_to_its_checkpoint(tmp_path):
+    # HOOMD-blue's GSD writers buffer; the engine flushes them at every frame, so a run
+    # killed mid-way (a session's end, a scheduler's limit) has logged every sample up to
+    # the checkpoint it resumes from, and resuming completes the run without a gap
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    import gsd.hoomd
+    import numpy as np
+
+    spec = small_spec(integrator=Inertial(stokes_number=2.0, self_drag=0.0, squeeze="implicit"))
+    spec = ShearCellSpec.from_dict({**spec.to_dict(), "frames_per_cycle": 10})
+    out = tmp_path / "run"
+    code = ("import sys, json; from hoomd_confsusp import hoomd_engine; "
+            "from hoomd_confsusp.models import ShearCellSpec; "
+            "spec = ShearCellSpec.from_dict(json.loads(sys.argv[1])); "
+            "hoomd_engine.run_shear(spec, sys.argv[2], progress=True)")  # fmt: skip
+    proc = subprocess.Popen([sys.executable, "-c", code, json.dumps(spec.to_dict()), str(out)],
+                            stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, OMP_NUM_THREADS="1"))  # fmt: skip
+    frames_seen = 0
+    for line in proc.stderr:
+        frames_seen += line.startswith("hoomd engine: step")
+        if frames_seen == 3:
+            proc.send_signal(signal.SIGKILL)
+            break
+    proc.wait(timeout=60)
+    assert frames_seen == 3
+    with gsd.hoomd.open(str(out / "checkpoint.gsd")) as f:
+        ckpt_step = int(f[-1].configuration.step)
+    log = gsd.hoomd.read_log(str(out / "log.gsd"))
+    logged_steps = np.asarray(log["configuration/step"])
+    assert ckpt_step > 0 and logged_steps.max() >= ckpt_step
+    done = hoomd_engine.run_shear(spec, out, progress=False)
+    assert done["completed"]
+    t = np.asarray(gsd.hoomd.read_log(str(out / "log.gsd"))["log/confsusp/time"])
+    step = np.diff(t)
+    assert step == pytest.approx(np.full(len(step), step[0]), rel=1e-9)  # no gap, no repeat
+    # a checkpoint left empty (killed while it was rewritten): a message, not a traceback
+    (out / "checkpoint.gsd").write_bytes(b"")
+    with pytest.raises(ValueError, match="checkpoint"):
+        hoomd_engine.run_shear(spec, out, progress=False)
+
+
 def test_models_outside_hoomd_are_refused(tmp_path):
     with pytest.raises(ValueError, match="without one-body drag"):
         hoomd_engine.run_shear(small_spec(integrator=Overdamped()), tmp_path / "a")
