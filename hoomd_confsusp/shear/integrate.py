@@ -177,7 +177,8 @@ class Integration:
             ss_i, ss_j = self._suspension_pairs(box)
             ppos, prad, pside, sp_i, sp_k = [np.zeros((0, 3))], [np.zeros(0)], [], [], []
             offset = 0
-            if not self.spec.bulk:
+            lattice = self._lattice_rows()
+            if not self.spec.bulk and len(lattice) == 0:
                 disp = self.wall_displacements(t0)
                 for side, (wall, pairs) in enumerate(
                     zip(self.cell.walls, self._wall_candidates(t0), strict=True)
@@ -206,7 +207,7 @@ class Integration:
                 box.kind_code, box.Lx, box.Ly, box.Lz, self.spec.bulk,
                 p.moving == "both", self.cell.H, y0, y1, isinstance(p, OscillatoryShear),
                 getattr(p, "gamma0", 1.0), getattr(p, "omega", 1.0), t0, dt, n_full, self.skin,
-                implicit, self.SQUEEZE_RTOL,
+                implicit, self.SQUEEZE_RTOL, lattice,
             )  # fmt: skip
             self.positions, self.velocities, self.omegas = state[0], state[1], state[2]
             self._force = (state[3], state[4])
@@ -217,6 +218,32 @@ class Integration:
             self.step += int(steps)
             self.time = t0 + steps * dt
             self._check_stable()
+
+    def _lattice_rows(self) -> np.ndarray:
+        """The walls as lattices for the C++ loop (empty where it takes candidate lists).
+
+        Returns (2, 7) rows (y, radius, spacing_x, spacing_z, row_shift, nx, nz) of the
+        bottom and top wall, or (0, 7) for a bulk cell or a lattice that does not tile the
+        box. With the rows the loop finds each sphere's partners by index arithmetic: at
+        the seed's 0.1a wall particles a candidate list holds about 80 wall particles per
+        sphere near a wall, of which 1 or 2 are within reach.
+        """
+        none = np.zeros((0, 7))
+        walls = self.cell.walls
+        if self.spec.bulk or len(walls) != 2:
+            return none
+        box = self.cell.box
+        rows = {}
+        for w in walls:
+            tiles = (abs(w.nx * w.spacing_x - box.Lx) <= 1e-9 * box.Lx
+                     and abs(w.nz * w.spacing_z - box.Lz) <= 1e-9 * box.Lz)  # fmt: skip
+            if not tiles:
+                return none
+            rows[0 if w.side < 0 else 1] = [w.y, w.radius, w.spacing_x, w.spacing_z,
+                                           w.row_shift, w.nx, w.nz]  # fmt: skip
+        if sorted(rows) != [0, 1]:
+            return none
+        return np.ascontiguousarray([rows[0], rows[1]], dtype=np.float64)
 
     def _check_stable(self) -> None:
         """Stop with a clear message when the explicit integration has blown up."""

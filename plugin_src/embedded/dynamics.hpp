@@ -15,9 +15,9 @@
 
 #include "box.hpp"
 #include "core/implicit_squeeze.hpp"
+#include "core/pair_kernel.hpp"
 #include "core/pair_physics.hpp"
 #include "forces.hpp"
-#include "core/pair_kernel.hpp"
 
 namespace confsusp {
 
@@ -26,9 +26,16 @@ struct Protocol {
     bool oscillatory = true;
     double gamma0 = 1.0, omega = 1.0;
     double strain(double t) const { return oscillatory ? gamma0 * std::sin(omega * t) : t; }
-    double rate(double t) const {
-        return oscillatory ? gamma0 * omega * std::cos(omega * t) : 1.0;
-    }
+    double rate(double t) const { return oscillatory ? gamma0 * omega * std::cos(omega * t) : 1.0; }
+};
+
+// A rough wall of particles on a periodic lattice (cell.WallLattice): particle (ix, iz) at
+// x = (ix + 1/2) sx + (iz mod 2) row_shift + u(t), y, z = (iz + 1/2) sz, radius r_w,
+// with nx sx = Lx and nz sz = Lz. The spheres' partners on it are found by index
+// arithmetic at every evaluation instead of from a candidate list.
+struct LatticeWall {
+    double y = 0.0, radius = 0.0, spacing_x = 1.0, spacing_z = 1.0, row_shift = 0.0;
+    long nx = 0, nz = 0;
 };
 
 struct VerletSystem {
@@ -43,15 +50,18 @@ struct VerletSystem {
     LubricationParams lub, wall_lub;
     bool lubricate = true, lubricate_walls = false;
     ContactParams con;
-    Box box;         // kind and lengths; offsets follow the protocol
+    Box box; // kind and lengths; offsets follow the protocol
     bool bulk = true;
     bool both_walls_move = false;
     // the squeeze damping backward-Euler in each half kick (core/implicit_squeeze.hpp)
     // instead of in the explicit pair forces; lub.squeeze_in_force must then be false
     bool implicit_squeeze = false;
     double squeeze_rtol = 1e-6; // relative residual of its conjugate-gradient solves
-    double H = 1.0;              // gap between the wall surfaces
-    double y0 = 0.0, y1 = 1.0;   // the surfaces
+    // both walls as lattices (the sp_* candidate lists are then empty and unused)
+    bool lattice_walls = false;
+    LatticeWall lattice[2];
+    double H = 1.0;            // gap between the wall surfaces
+    double y0 = 0.0, y1 = 1.0; // the surfaces
     Protocol protocol;
 };
 
@@ -151,6 +161,37 @@ inline void add_verlet_term(const VerletTerm& term, std::size_t i, long j, doubl
     }
 }
 
+// Calls visit(r_ip, a_w) for every particle of lattice wall `wall` (displaced by u along
+// x) within `reach` of the sphere at x_i (r_ip = x_i - x_p, the nearest image), in row
+// and column order. Only the rows and columns that the disc of the sphere's reach cuts
+// are visited: a handful of sites where a candidate list holds a hundred.
+template <class Visit>
+inline void visit_lattice_partners(const LatticeWall& wall, double u, const Box& box,
+                                   const Vec3& x_i, double reach, Visit&& visit) {
+    const double dy = x_i.y - wall.y;
+    if (!(std::fabs(dy) <= reach))
+        return;
+    const double rho = std::sqrt(reach * reach - dy * dy); // the disc's radius in x-z
+    const long iz_lo = static_cast<long>(std::ceil((x_i.z - rho) / wall.spacing_z - 0.5));
+    const long iz_hi = static_cast<long>(std::floor((x_i.z + rho) / wall.spacing_z - 0.5));
+    for (long iz = iz_lo; iz <= iz_hi; ++iz) {
+        const long row = ((iz % wall.nz) + wall.nz) % wall.nz;
+        const double shift = (row % 2) * wall.row_shift + u;
+        const double z_p = (static_cast<double>(row) + 0.5) * wall.spacing_z;
+        const long ix_lo =
+            static_cast<long>(std::ceil((x_i.x - shift - rho) / wall.spacing_x - 0.5));
+        const long ix_hi =
+            static_cast<long>(std::floor((x_i.x - shift + rho) / wall.spacing_x - 0.5));
+        for (long ix = ix_lo; ix <= ix_hi; ++ix) {
+            const long col = ((ix % wall.nx) + wall.nx) % wall.nx;
+            Vec3 r_ip{x_i.x - ((static_cast<double>(col) + 0.5) * wall.spacing_x + shift), dy,
+                      x_i.z - z_p};
+            box.minimum_image(r_ip);
+            visit(r_ip, wall.radius);
+        }
+    }
+}
+
 // Total force and torque on every sphere for velocities (vel, omg) at time t. `table`
 // (species constants of the suspension radii, or null) selects the fast pair kernel.
 // threads: at most this many threads; the result does not depend on it (the pairs' terms
@@ -171,10 +212,22 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         xp.x += w.disp[side] - w0.disp[side];
         Vec3 r_ip = load(s.pos, i) - xp;
         box.minimum_image(r_ip);
+        // most candidates of a fine wall lattice are beyond reach (at the seed's 0.1a wall
+        // particles, 99 %): leave them before the pair function (its exact test decides
+        // the rest; the margin only keeps that test the judge at the boundary)
+        const double a_i = s.radius[i], a_p = s.partner_radius[p];
+        double reach = a_i + a_p;
+        if (s.lubricate_walls)
+            reach +=
+                std::max(0.0, s.wall_lub.h_max * gap_scale_length(s.wall_lub.gap_scale, a_i, a_p));
+        if (dot(r_ip, r_ip) > reach * reach * (1.0 + 1e-9)) {
+            out = VerletTerm{};
+            return;
+        }
         const Vec3 vp{w.vel[side], 0.0, 0.0};
         const PairResult res =
-            pair_interaction(r_ip, s.radius[i], s.partner_radius[p], load(vel, i), vp,
-                             load(omg, i), Vec3{}, s.wall_lub, s.con, s.lubricate_walls, &cache);
+            pair_interaction(r_ip, a_i, a_p, load(vel, i), vp, load(omg, i), Vec3{}, s.wall_lub,
+                             s.con, s.lubricate_walls, &cache);
         out.has_force = out.has_torque = true;
         out.f = res.force_hydro_i + res.force_contact_i;
         out.t_i = res.torque_i;
@@ -183,6 +236,39 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
             out.squeeze = res.squeeze;
             out.n = res.normal;
             out.u = res.normal.x * vp.x; // the wall particle's approach
+        }
+    };
+    // the terms of sphere i with the particles of both lattice walls, in wall, row and
+    // column order (visit(term) for each; the same physics as wall_term)
+    auto lattice_terms = [&](std::size_t i, CoefficientCache& cache, auto&& visit) {
+        const Vec3 x_i = load(s.pos, i), v_i = load(vel, i), w_i = load(omg, i);
+        const double a_i = s.radius[i];
+        for (int side = 0; side < 2; ++side) {
+            const LatticeWall& wall = s.lattice[side];
+            double reach = a_i + wall.radius;
+            if (s.lubricate_walls)
+                reach += std::max(0.0, s.wall_lub.h_max * gap_scale_length(s.wall_lub.gap_scale,
+                                                                           a_i, wall.radius));
+            const Vec3 vp{w.vel[side], 0.0, 0.0};
+            visit_lattice_partners(wall, w.disp[side], box, x_i, reach * (1.0 + 1e-9),
+                                   [&](const Vec3& r_ip, double a_p) {
+                                       const PairResult res = pair_interaction(
+                                           r_ip, a_i, a_p, v_i, vp, w_i, Vec3{}, s.wall_lub, s.con,
+                                           s.lubricate_walls, &cache);
+                                       if (!res.lubricated && !res.in_contact)
+                                           return;
+                                       VerletTerm term;
+                                       term.has_force = term.has_torque = true;
+                                       term.f = res.force_hydro_i + res.force_contact_i;
+                                       term.t_i = res.torque_i;
+                                       term.lubricated = res.lubricated;
+                                       if (res.lubricated) {
+                                           term.squeeze = res.squeeze;
+                                           term.n = res.normal;
+                                           term.u = res.normal.x * vp.x;
+                                       }
+                                       visit(term);
+                                   });
         }
     };
     // a sphere pair's frame velocity: j's image moves with the flow at its image
@@ -229,6 +315,13 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 if (squeeze)
                     add_squeeze_term(term, s.sp_i[k], -1, *squeeze);
             }
+            if (s.lattice_walls)
+                for (std::size_t i = 0; i < s.n; ++i)
+                    lattice_terms(i, eval.cache, [&](const VerletTerm& t) {
+                        add_verlet_term(t, i, -1, force, torque, AllParticles{});
+                        if (squeeze)
+                            add_squeeze_term(t, i, -1, *squeeze);
+                    });
             for (std::size_t i = 0; i < s.n; ++i)
                 drag(i);
             return;
@@ -253,6 +346,9 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 add_squeeze_term(terms[k], k < s.n_ss ? s.ss_i[k] : s.sp_i[k - s.n_ss],
                                  k < s.n_ss ? static_cast<long>(s.ss_j[k]) : -1L, *squeeze);
         const std::size_t parts = static_cast<std::size_t>(threads);
+        // the lattice walls' squeeze terms of each part, appended in part (= sphere) order
+        std::vector<std::vector<SqueezeTerm>> lattice_squeeze(squeeze && s.lattice_walls ? parts
+                                                                                         : 0);
         parallel_tasks(parts, threads, [&](std::size_t part) {
             const ParticleRange own{part_begin(s.n, parts, part), part_begin(s.n, parts, part + 1)};
             std::fill(force + 3 * own.lo, force + 3 * own.hi, 0.0);
@@ -264,9 +360,20 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
             for (std::size_t k = 0; k < s.n_sp; ++k)
                 if (own(s.sp_i[k]))
                     add_verlet_term(terms[s.n_ss + k], s.sp_i[k], -1, force, torque, own);
+            if (s.lattice_walls) {
+                CoefficientCache cache;
+                for (std::size_t i = own.lo; i < own.hi; ++i)
+                    lattice_terms(i, cache, [&](const VerletTerm& t) {
+                        add_verlet_term(t, i, -1, force, torque, own);
+                        if (!lattice_squeeze.empty())
+                            add_squeeze_term(t, i, -1, lattice_squeeze[part]);
+                    });
+            }
             for (std::size_t i = own.lo; i < own.hi; ++i)
                 drag(i);
         });
+        for (const auto& part_terms : lattice_squeeze)
+            squeeze->insert(squeeze->end(), part_terms.begin(), part_terms.end());
     });
 }
 
@@ -282,8 +389,8 @@ struct VerletRunStats {
 inline void implicit_squeeze_kick(const VerletSystem& s, const std::vector<SqueezeTerm>& terms,
                                   double tau, double* vel, std::vector<double>& correction,
                                   VerletRunStats& stats) {
-    const SqueezeSolveResult r = solve_implicit_squeeze(terms, s.inv_mass, s.n, tau, vel, s.squeeze_rtol,
-                                                        1000, correction.data());
+    const SqueezeSolveResult r = solve_implicit_squeeze(terms, s.inv_mass, s.n, tau, vel,
+                                                        s.squeeze_rtol, 1000, correction.data());
     if (!r.converged)
         throw std::runtime_error("implicit squeeze: conjugate gradients did not converge (" +
                                  std::to_string(r.iterations) + " iterations, residual " +
@@ -301,8 +408,8 @@ inline void implicit_squeeze_kick(const VerletSystem& s, const std::vector<Squee
 // half kick is followed by the backward-Euler squeeze over dt/2 at the positions of
 // that kick (x(n) for the first, x(n+1) for the second), so that the step reduces to
 // velocity Verlet where dt is small against the pair damping times.
-inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_steps,
-                                 double skin, int threads = 1) {
+inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_steps, double skin,
+                                 int threads = 1) {
     std::vector<double> v_half(3 * s.n), w_half(3 * s.n), moved(3 * s.n, 0.0);
     const Box box0 = box_at(s, t0);
     const WallState wall0 = walls_at(s, t0);
@@ -363,7 +470,9 @@ inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_s
         shift = std::min(shift, box.L[0] - shift);
         if (box.kind != BoxKind::LeesEdwards)
             shift = 0.0;
-        if (2.0 * std::sqrt(longest) + std::max(wall_moved, shift) >= 0.9 * skin) {
+        // (lattice walls need no candidate list: their motion does not age the lists)
+        const double partners_moved = s.lattice_walls ? 0.0 : wall_moved;
+        if (2.0 * std::sqrt(longest) + std::max(partners_moved, shift) >= 0.9 * skin) {
             ++step;
             break;
         }

@@ -1,6 +1,7 @@
 // Bindings of the embedded engine's dynamics part (see module.cpp): the C++ velocity-Verlet
 // loop of dynamics.hpp. The Python engine (hoomd_confsusp/shear.py) prepares the lists and
 // checks the arguments; the checks here keep bad input from crashing the interpreter.
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -25,7 +26,8 @@ namespace {
 using Mut2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using Side1 = nb::ndarray<const int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
-void check_pairs(const Index1& a, const Index1& b, std::size_t na, std::size_t nb_, const char* name) {
+void check_pairs(const Index1& a, const Index1& b, std::size_t na, std::size_t nb_,
+                 const char* name) {
     if (a.shape(0) != b.shape(0))
         throw std::invalid_argument(std::string(name) + ": index arrays differ in length");
     for (std::size_t k = 0; k < a.shape(0); ++k)
@@ -42,11 +44,11 @@ void register_dynamics(nb::module_& m) {
         [](Mut2 pos, Mut2 vel, Mut2 omg, Mut2 force, Mut2 torque, Array1 radius, Array1 inv_mass,
            Array1 inv_inertia, Array1 drag_t, Array1 drag_r, Array2 partner_pos0,
            Array1 partner_radius, Side1 partner_side, Index1 ss_i, Index1 ss_j, Index1 sp_i,
-           Index1 sp_k, double viscosity, double h_min, double h_max, int gap_scale,
-           int form, bool overlaps, bool lubricate, bool lubricate_walls, int law, double stiffness, int kind,
-           double Lx, double Ly, double Lz, bool bulk, bool both_walls_move, double H,
-           double y0, double y1, bool oscillatory, double gamma0, double omega, double t0,
-           double dt, long n_steps, double skin, bool implicit_squeeze, double squeeze_rtol) {
+           Index1 sp_k, double viscosity, double h_min, double h_max, int gap_scale, int form,
+           bool overlaps, bool lubricate, bool lubricate_walls, int law, double stiffness, int kind,
+           double Lx, double Ly, double Lz, bool bulk, bool both_walls_move, double H, double y0,
+           double y1, bool oscillatory, double gamma0, double omega, double t0, double dt,
+           long n_steps, double skin, bool implicit_squeeze, double squeeze_rtol, Array2 lattice) {
             const std::size_t n = radius.shape(0), np_ = partner_radius.shape(0);
             for (auto* a : {&pos, &vel, &omg, &force, &torque})
                 check_shape_n3(a->shape(0), a->shape(1), n, "state");
@@ -59,8 +61,7 @@ void register_dynamics(nb::module_& m) {
             check_pairs(ss_i, ss_j, n, n, "pairs");
             check_pairs(sp_i, sp_k, n, np_, "wall pairs");
             if (!(dt > 0.0) || n_steps < 0 || !(skin > 0.0) || (gap_scale != 0 && gap_scale != 1) ||
-                (form < 0 || form > 2) ||
-                (law != 0 && law != 1))
+                (form < 0 || form > 2) || (law != 0 && law != 1))
                 throw std::invalid_argument("verlet_run: invalid dt, steps, skin or model code");
             VerletSystem s;
             s.n = n, s.m = np_;
@@ -72,8 +73,13 @@ void register_dynamics(nb::module_& m) {
             s.partner_side = partner_side.data();
             s.ss_i = ss_i.data(), s.ss_j = ss_j.data(), s.n_ss = ss_i.shape(0);
             s.sp_i = sp_i.data(), s.sp_k = sp_k.data(), s.n_sp = sp_i.shape(0);
-            s.lub = {viscosity, h_min, h_max, static_cast<GapScale>(gap_scale),
-                     static_cast<LubricationForm>(form), overlaps, !implicit_squeeze};
+            s.lub = {viscosity,
+                     h_min,
+                     h_max,
+                     static_cast<GapScale>(gap_scale),
+                     static_cast<LubricationForm>(form),
+                     overlaps,
+                     !implicit_squeeze};
             s.wall_lub = s.lub;
             s.implicit_squeeze = implicit_squeeze;
             if (!(squeeze_rtol > 0.0 && squeeze_rtol < 1.0))
@@ -85,6 +91,28 @@ void register_dynamics(nb::module_& m) {
             s.bulk = bulk, s.both_walls_move = both_walls_move;
             s.H = H, s.y0 = y0, s.y1 = y1;
             s.protocol = {oscillatory, gamma0, omega};
+            // lattice walls: rows (y, radius, spacing_x, spacing_z, row_shift, nx, nz) of the
+            // bottom and top wall, or no rows (the candidate lists sp_i, sp_k instead)
+            if (lattice.shape(0) != 0) {
+                if (lattice.shape(0) != 2 || lattice.shape(1) != 7)
+                    throw std::invalid_argument("lattice: two rows of 7 numbers expected");
+                if (bulk || np_ != 0)
+                    throw std::invalid_argument("lattice: walls, and no candidate partners");
+                s.lattice_walls = true;
+                for (int k = 0; k < 2; ++k) {
+                    const double* r = lattice.data() + 7 * k;
+                    LatticeWall& wall = s.lattice[k];
+                    wall.y = r[0], wall.radius = r[1], wall.spacing_x = r[2];
+                    wall.spacing_z = r[3], wall.row_shift = r[4];
+                    wall.nx = static_cast<long>(r[5]), wall.nz = static_cast<long>(r[6]);
+                    if (!(wall.radius > 0.0 && wall.spacing_x > 0.0 && wall.spacing_z > 0.0) ||
+                        wall.nx < 1 || wall.nz < 1 ||
+                        std::fabs(wall.nx * wall.spacing_x - Lx) > 1e-9 * Lx ||
+                        std::fabs(wall.nz * wall.spacing_z - Lz) > 1e-9 * Lz)
+                        throw std::invalid_argument(
+                            "lattice: positive radius and spacings, nx sx = Lx, nz sz = Lz");
+                }
+            }
             VerletRunStats stats;
             {
                 nb::gil_scoped_release release;

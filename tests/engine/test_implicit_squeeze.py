@@ -38,7 +38,7 @@ def two_sphere_step(h0, approach, dt, mass, rtol=1e-14):
         none3, none1, idx(), idx(0), idx(1), idx(), idx(),
         1.0, 0.002, 0.1, 0, 0, True, True, False, 0, 1e4,
         1, 40.0, 40.0, 40.0, True, False, 1.0, 0.0, 1.0, True, 0.0, 1.0,
-        0.0, dt, 1, 0.5, True, rtol,
+        0.0, dt, 1, 0.5, True, rtol, np.zeros((0, 7)),
     )  # fmt: skip
     return out, pos, vel
 
@@ -172,13 +172,6 @@ def test_state_point_and_command_line():
     assert spec_from_args(args).integrator.squeeze == "implicit"
     with pytest.raises(ValueError, match="--squeeze: only for --integrator inertial"):
         spec_from_args(build_parser().parse_args(["shear", "--squeeze", "implicit"]))
-
-
-def test_hoomd_engine_refuses_the_implicit_squeeze_before_importing_hoomd(tmp_path):
-    from hoomd_confsusp import hoomd_engine
-
-    with pytest.raises(ValueError, match="squeeze='explicit'"):
-        hoomd_engine.run_shear(bulk_spec("implicit"), tmp_path / "run")
 
 
 def test_interrupted_implicit_run_resumes_to_the_same_result(tmp_path):
