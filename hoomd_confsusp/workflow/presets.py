@@ -87,8 +87,8 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
     projects/confinement/convergence/). The seed integrates it by velocity Verlet; here
     the squeeze lubrication is taken implicitly in each half kick
     (``Inertial(squeeze="implicit")``: the same forces, a 22 times longer stable step,
-    stresses within 0.3 % of the explicit step; 0.87 CPU hours per cycle at H/2a = 3,
-    2,681 spheres and 180,000 wall particles, against 11.4 explicit). The non-default
+    stresses within 0.3 % of the explicit step; about 0.21 CPU hours per cycle at
+    H/2a = 3, 2,681 spheres and 180,000 wall particles, against 11.4 explicit). The non-default
     integrator gives these state points new ids: no earlier explicit results match them.
 
     Returns:

@@ -42,7 +42,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 #: 1000 spheres and cycle); before it 0.054-0.07 at H/2a = 2-2.5 (127-159 spheres) and
 #: about 5 times more per job at H/2a = 3-4; peak memory 170-520 MB. The cost is set as
 #: much by the wall particles as by the spheres; the default of 0.5 leaves a factor 5
-#: or more of margin.
+#: or more of margin. The seed preset's inertial model (squeeze implicit, 60a walls of
+#: 0.1a particles): 0.21 CPU hours per cycle at H/2a = 3, 2,681 spheres (0.08 per 1000
+#: spheres and cycle; `bench_hoomd.py --cases seed` and the seed job's log).
 SHEAR_HOURS_PER_KSPHERE_CYCLE = float(os.environ.get("CONFSUSP_HOURS_PER_KSPHERE_CYCLE", 0.5))
 
 
