@@ -234,10 +234,13 @@ class Integration:
             return none
         box = self.cell.box
         rows = {}
+        a_max = float(self.radii.max())
         for w in walls:
             tiles = (abs(w.nx * w.spacing_x - box.Lx) <= 1e-9 * box.Lx
                      and abs(w.nz * w.spacing_z - box.Lz) <= 1e-9 * box.Lz)  # fmt: skip
-            if not tiles:
+            # the loop visits each site once only while a sphere's reach is below L/2
+            reach = a_max + w.radius + self.wall_lub.h_max * a_max
+            if not tiles or 2.0 * reach >= min(box.Lx, box.Lz):
                 return none
             rows[0 if w.side < 0 else 1] = [w.y, w.radius, w.spacing_x, w.spacing_z,
                                            w.row_shift, w.nx, w.nz]  # fmt: skip

@@ -169,7 +169,8 @@ template <class Visit>
 inline void visit_lattice_partners(const LatticeWall& wall, double u, const Box& box,
                                    const Vec3& x_i, double reach, Visit&& visit) {
     const double dy = x_i.y - wall.y;
-    if (!(std::fabs(dy) <= reach))
+    // (a non-finite centre would turn the index bounds below into undefined conversions)
+    if (!(std::fabs(dy) <= reach) || !std::isfinite(x_i.x) || !std::isfinite(x_i.z))
         return;
     const double rho = std::sqrt(reach * reach - dy * dy); // the disc's radius in x-z
     const long iz_lo = static_cast<long>(std::ceil((x_i.z - rho) / wall.spacing_z - 0.5));

@@ -1,6 +1,7 @@
 // Implementation of the implicit squeeze kick (see ImplicitSqueeze.h).
 #include "ImplicitSqueeze.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -35,7 +36,11 @@ void ImplicitSqueeze::mapGroup()
     {
     const unsigned int n = m_group->getNumMembersGlobal();
     const size_t n_tags = size_t(m_pdata->getMaximumTag()) + 1;
-    if (m_dof_of_tag.size() == n_tags && m_vel.size() == 3 * size_t(n))
+    // the same size and tag range: still the same members? (a filter may have changed them)
+    bool same = m_dof_of_tag.size() == n_tags && m_vel.size() == 3 * size_t(n);
+    for (unsigned int k = 0; same && k < n; ++k)
+        same = m_dof_of_tag[m_group->getMemberTag(k)] == long(k);
+    if (same)
         return;
     m_dof_of_tag.assign(n_tags, -1);
     for (unsigned int k = 0; k < n; ++k)
@@ -114,6 +119,7 @@ void ImplicitSqueeze::kick(double tau, bool sample)
     std::vector<Vec3> type_force(n_types);
     if (records.empty())
         {
+        std::fill(m_correction.begin(), m_correction.end(), 0.0);
         if (sample)
             force->setSqueezeTotals(W, type_force);
         return;
@@ -121,9 +127,11 @@ void ImplicitSqueeze::kick(double tau, bool sample)
     gatherVelocities();
     // the terms in dof space; an end outside the group keeps its recorded normal velocity
     m_terms.clear();
+    auto dof
+        = [&](unsigned int tag) { return tag < m_dof_of_tag.size() ? m_dof_of_tag[tag] : -1L; };
     for (const SqueezeRecord& q : records)
         {
-        const long da = m_dof_of_tag[q.tag_a], db = m_dof_of_tag[q.tag_b];
+        const long da = dof(q.tag_a), db = dof(q.tag_b);
         if (da < 0 && db < 0)
             continue;
         SqueezeTerm t;
@@ -182,7 +190,7 @@ void ImplicitSqueeze::kick(double tau, bool sample)
     // the squeeze forces at the new velocities: the kick's impulse rate, for the stress
     for (const SqueezeRecord& q : records)
         {
-        const long da = m_dof_of_tag[q.tag_a], db = m_dof_of_tag[q.tag_b];
+        const long da = dof(q.tag_a), db = dof(q.tag_b);
         if (da < 0 && db < 0)
             continue;
         const double vn_a

@@ -151,9 +151,13 @@ public:
         }
     void setImplicitSqueeze(bool on)
         {
+        if (m_lub.squeeze_in_force == !on)
+            return;
         m_lub.squeeze_in_force = !on;
         if (!on)
             clearSqueezeTotals();
+        // evaluate again even at a step already evaluated (with or without the squeeze)
+        m_particles_sorted = true;
         }
 
     /// The squeeze records of the last evaluation, of every rank (the same list, sorted by

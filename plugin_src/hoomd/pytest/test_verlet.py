@@ -100,3 +100,20 @@ def test_implicit_needs_one_lubrication_force(make_sim):
     sim.operations.integrator = hoomd.md.Integrator(dt=DT, methods=[method], forces=[contact])
     with pytest.raises(RuntimeError, match="exactly one"):
         sim.run(1)
+
+
+def test_switching_to_implicit_evaluates_the_step_again(make_sim):
+    # a force evaluated with the squeeze at this step is evaluated again without it when
+    # an implicit method takes the squeeze (HOOMD-blue skips a step it has evaluated)
+    sim = make_sim([[-1.005, 0, 0], [1.005, 0, 0]], 2.0, velocities=[[1.0, 0, 0], [-1.0, 0, 0]])
+    lub = confsusp.force.Lubrication(hoomd.md.nlist.Cell(buffer=0.2))
+    explicit = confsusp.methods.Verlet(filter=hoomd.filter.All())
+    sim.operations.integrator = hoomd.md.Integrator(dt=DT, methods=[explicit], forces=[lub],
+                                                    integrate_rotational_dof=True)  # fmt: skip
+    sim.run(0)
+    assert abs(lub.forces[0][0]) > 1.0  # the squeeze of the approaching pair
+    sim.operations.integrator.methods = [
+        confsusp.methods.Verlet(filter=hoomd.filter.All(), squeeze="implicit")
+    ]
+    sim.run(0)
+    assert lub.forces[0] == pytest.approx([0, 0, 0], abs=1e-12)  # head-on: only the squeeze
