@@ -35,6 +35,49 @@ def test_export_copies_figures_and_counts_jobs_and_costs(tmp_path):
     assert (out / "results.csv").read_text().startswith("phi,r,gap")
 
 
+def test_seed_box_reads_jobs_as_they_stand(tmp_path):
+    # per-cycle |eta*| of every job with a log, stripes and cross-sections of the confined
+    root = tmp_path / "study"
+    runner.init_study(str(root), "reduced", stokesian={"enabled": False}, L=6.0,
+                      gaps=(2.0, 3.0), side_gaps=())  # fmt: skip
+    runner.run_study(str(root), engine="hoomd_confsusp.workflow.synthetic:run_shear",
+                     progress=False)  # fmt: skip
+    # one job gets a stress log of an exact viscoelastic signal: sigma = gamma0 omega
+    # (eta' cos(omega t) + eta'' sin(omega t)) for strain gamma0 sin(omega t), so that
+    # |eta*| = sqrt(eta'^2 + eta''^2) in every cycle
+    import gsd.hoomd
+    import numpy as np
+
+    from hoomd_confsusp.models import ShearCellSpec
+
+    job = next(d for d in (root / "workspace").iterdir()
+               if json.loads((d / "signac_statepoint.json").read_text())["gap"] == 2.0)  # fmt: skip
+    p = ShearCellSpec.from_dict(json.loads((job / "signac_statepoint.json").read_text())).protocol
+    t = np.linspace(0.0, 2.5 * p.period, 501)
+    parts = {"": (3.0, 4.0), "_hydro": (2.0, 1.0), "_contact": (1.0, 3.0), "_wall": (0.0, 2.0)}
+    with gsd.hoomd.open(str(job / "log.gsd"), "w") as f:
+        for k, tk in enumerate(t):
+            frame = gsd.hoomd.Frame()
+            frame.configuration.step = k
+            frame.log["confsusp/time"] = np.array([tk])
+            for suffix, (e1, e2) in parts.items():
+                s = p.gamma0 * p.omega * (e1 * np.cos(p.omega * tk) + e2 * np.sin(p.omega * tk))
+                frame.log["confsusp/stress_xy" + suffix] = np.array([s])
+            f.append(frame)
+    out = tmp_path / "box"
+    assert _load("seed_box").main(["--project", str(root), "--out", str(out),
+                                   "--frames", "3"]) == 0  # fmt: skip
+    cycles = list(csv.DictReader(open(out / "per_cycle.csv")))
+    assert [int(r["cycle"]) for r in cycles] == [1, 2]  # whole cycles only
+    for r in cycles:
+        for suffix, (e1, e2) in parts.items():
+            assert abs(float(r["eta_star" + suffix]) - np.hypot(e1, e2)) < 1e-6, suffix
+    layers = list(csv.DictReader(open(out / "stripes.csv")))
+    assert {r["gap"] for r in layers} == {"2.0", "3.0"} and all(int(r["n"]) > 0 for r in layers)
+    assert (out / "cross_sections.png").stat().st_size > 1000
+    assert _load("seed_box").main(["--project", str(tmp_path / "none")]) == 2
+
+
 def test_export_refuses_a_folder_without_a_workspace(tmp_path):
     assert _load("export_results").main(["--project", str(tmp_path), "--out",
                                          str(tmp_path / "o")]) == 2  # fmt: skip

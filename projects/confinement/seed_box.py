@@ -1,0 +1,175 @@
+"""The seed preset's jobs (60a walls) as they stand: per-cycle |eta*|, stripes, cross-sections.
+
+The seed-size jobs run for many CPU hours, over several sessions; this reads what their
+folders hold now (finished or not) and writes, under ``--out``:
+
+* ``per_cycle.csv``: |eta*| and its hydrodynamic, contact and wall-traction parts for
+  every whole cycle done (``complex_viscosity`` over that cycle alone);
+* ``stripes.csv``: for the last ``--frames`` trajectory frames of each confined job, the
+  layers (from the pooled density profile) and per layer the buckling analysis of
+  :func:`hoomd_confsusp.analysis.buckling.layer_stripes` (wavelength, amplitude, angle to
+  the flow, contrast S_u(q*)/<S_u>, mean over the frames, and the largest contrast);
+* ``cross_sections.png``: the x-z plane of every layer of each job's last frame, spheres
+  drawn at their size and coloured by height y/2a (the seed's Appendix A: buckled
+  stripes show as bands of one colour).
+
+Run:  python seed_box.py --project seed --out results-medium/seed-box
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import pathlib
+
+import numpy as np
+
+from hoomd_confsusp.analysis.buckling import layer_stripes
+from hoomd_confsusp.analysis.frames import from_frame, open_trajectory
+from hoomd_confsusp.analysis.layering import assign_layers, layering_order
+from hoomd_confsusp.analysis.profiles import density_profile, pool_profiles
+from hoomd_confsusp.models import ShearCellSpec
+from hoomd_confsusp.rheology import complex_viscosity
+from hoomd_confsusp.shear.sampling import _read_log
+
+PARTS = ("", "_hydro", "_contact", "_wall")
+
+
+def started_jobs(project: pathlib.Path):
+    """(job folder, spec) of every job with a stress log or a trajectory, bulk first."""
+    out = []
+    for d in sorted((project / "workspace").iterdir()):
+        if not ((d / "log.gsd").exists() or (d / "trajectory.gsd").exists()):
+            continue
+        src = d / "spec.json" if (d / "spec.json").exists() else d / "signac_statepoint.json"
+        out.append((d, ShearCellSpec.from_dict(json.loads(src.read_text()))))
+    return sorted(out, key=lambda js: (js[1].gap is not None, js[1].gap or 0.0))
+
+
+def per_cycle(job: pathlib.Path, spec: ShearCellSpec) -> list[dict]:
+    p = spec.protocol
+    log = _read_log(job / "log.gsd")
+    if not log:
+        return []
+    t = log["time"]
+    rows = []
+    for c in range(1, int(np.floor(t[-1] / p.period + 1e-9)) + 1):
+        row = {"job": job.name[:8], "gap": spec.gap, "cycle": c}
+        for suffix in PARTS:
+            if "stress_xy" + suffix in log:
+                cv = complex_viscosity(t, log["stress_xy" + suffix], p.gamma0, p.omega, 1,
+                                       t_end=c * p.period)  # fmt: skip
+                row["eta_star" + (suffix or "")] = cv.eta_star
+        rows.append(row)
+    return rows
+
+
+def last_frames(job: pathlib.Path, count: int):
+    with open_trajectory(str(job / "trajectory.gsd")) as traj:
+        return [from_frame(traj[i]) for i in range(max(0, len(traj) - count), len(traj))]
+
+
+def stripes(job: pathlib.Path, spec: ShearCellSpec, confs) -> tuple[list[dict], object, np.ndarray]:
+    lay = layering_order(pool_profiles([density_profile(c) for c in confs]))
+    per_layer: dict[int, list] = {}
+    for conf in confs:
+        labels = assign_layers(conf, layering=lay)
+        for res in layer_stripes(conf, labels=labels):
+            per_layer.setdefault(res.layer, []).append(res)
+    rows = []
+    for layer, res in sorted(per_layer.items()):
+        rows.append({
+            "job": job.name[:8], "gap": spec.gap, "layer": layer, "frames": len(res),
+            "n": int(np.mean([r.n for r in res])),
+            "height": float(np.mean([r.height for r in res])),
+            "wavelength": float(np.mean([r.wavelength for r in res])),
+            "amplitude": float(np.mean([r.amplitude for r in res])),
+            "angle_deg": float(np.mean([r.angle_deg for r in res])),
+            "contrast": float(np.mean([r.contrast for r in res])),
+            "contrast_max": float(np.max([r.contrast for r in res])),
+            "buckled_frames": int(sum(bool(r.buckled) for r in res)),
+        })  # fmt: skip
+    return rows, lay, assign_layers(confs[-1], layering=lay)
+
+
+def write_csv(path: pathlib.Path, rows: list[dict]) -> None:
+    keys = sorted({k for r in rows for k in r}, key=lambda k: list(rows[0]).index(k)
+                  if k in rows[0] else 99)  # fmt: skip
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    tmp.replace(path)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--project", default="seed")
+    parser.add_argument("--out", default="results-medium/seed-box")
+    parser.add_argument("--frames", type=int, default=10)
+    args = parser.parse_args(argv)
+    if not (pathlib.Path(args.project) / "workspace").is_dir():
+        print(f"seed_box.py: {args.project} holds no signac workspace (give --project)")
+        return 2
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = started_jobs(pathlib.Path(args.project))
+    cycles, stripe_rows, panels = [], [], []
+    for job, spec in jobs:
+        cycles += per_cycle(job, spec)
+        if spec.gap is not None and (job / "trajectory.gsd").exists():
+            confs = last_frames(job, args.frames)
+            rows, lay, labels = stripes(job, spec, confs)
+            stripe_rows += rows
+            panels.append((spec.gap, confs[-1], lay, labels))
+    write_csv(out / "per_cycle.csv", cycles)
+    if stripe_rows:
+        write_csv(out / "stripes.csv", stripe_rows)
+    for r in cycles:
+        print(r["job"], r["gap"], r["cycle"], " ".join(f"{r.get('eta_star' + s, np.nan):.3f}"
+                                                       for s in PARTS))  # fmt: skip
+    for r in stripe_rows:
+        print(r)
+    if panels:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from matplotlib.collections import EllipseCollection
+
+        n_cols = max(lay.n_layers for _, _, lay, _ in panels)
+        fig, axes = plt.subplots(len(panels), n_cols, figsize=(4.0 * n_cols, 4.2 * len(panels)),
+                                 squeeze=False)  # fmt: skip
+        for row, (gap, conf, lay, labels) in zip(axes, panels, strict=True):
+            h = conf.heights()
+            d_ref = conf.reference_diameter
+            for k, ax in enumerate(row):
+                sel = labels == k
+                if k >= lay.n_layers or not np.any(sel):
+                    ax.axis("off")
+                    continue
+                pos = conf.suspension_positions()[sel]
+                dia = conf.suspension_diameters()[sel]
+                coll = EllipseCollection(dia, dia, np.zeros(dia.size), units="xy",
+                                         offsets=pos[:, [0, 2]], offset_transform=ax.transData,
+                                         cmap="viridis", linewidths=0)  # fmt: skip
+                coll.set_array(h[sel] / d_ref)
+                ax.add_collection(coll)
+                Lx, _, Lz = conf.box
+                ax.set_xlim(-Lx / 2, Lx / 2)
+                ax.set_ylim(-Lz / 2, Lz / 2)
+                ax.set_aspect("equal")
+                ax.set_title(f"H/2a = {gap:g}, layer {k}", fontsize=9)
+                ax.set_xlabel("x [a] (flow)")
+                ax.set_ylabel("z [a]")
+                fig.colorbar(coll, ax=ax, shrink=0.7, label="y / 2a")
+        fig.tight_layout()
+        fig.savefig(out / "cross_sections.png", dpi=80)
+        print("wrote", out / "cross_sections.png")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
