@@ -197,13 +197,7 @@ void ImplicitSqueeze::kick(double tau, bool sample)
             = da >= 0 ? ::confsusp::dot(q.n, ::confsusp::load(m_vel.data(), size_t(da))) : q.vn_a;
         const double vn_b
             = db >= 0 ? ::confsusp::dot(q.n, ::confsusp::load(m_vel.data(), size_t(db))) : q.vn_b;
-        const Vec3 f = (-q.c * (vn_a - vn_b - q.u_image)) * q.n;
-        const double rv[3] = {q.r.x, q.r.y, q.r.z}, fv[3] = {f.x, f.y, f.z};
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b)
-                W[3 * a + b] += rv[a] * fv[b];
-        type_force[q.type_a] += f;
-        type_force[q.type_b] -= f;
+        add_squeeze_totals(q, vn_a - vn_b - q.u_image, W, type_force);
         }
     force->setSqueezeTotals(W, type_force);
     }

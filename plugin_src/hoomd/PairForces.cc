@@ -377,7 +377,16 @@ void LubricationForce::computeForces(uint64_t timestep)
     reduce_tensor(m_sysdef, &m_type_force[0].x, int(3 * m_type_force.size()));
     m_n_pairs = static_cast<unsigned long>(std::lround(n_pairs));
     if (record_squeeze)
+        {
         finishSqueezeRecords();
+        // until a kick sets them: the squeeze at the evaluation's velocities (the state a
+        // run starts from, as the embedded engine samples it)
+        std::array<double, 9> W{};
+        std::vector<Vec3> type_force(m_pdata->getNTypes());
+        for (const SqueezeRecord& q : m_squeeze_records)
+            add_squeeze_totals(q, q.vn_a - q.vn_b - q.u_image, W, type_force);
+        setSqueezeTotals(W, type_force);
+        }
     }
 
 void LubricationForce::finishSqueezeRecords()

@@ -100,6 +100,22 @@ struct SqueezeRecord
     double c = 0.0, u_image = 0.0, vn_a = 0.0, vn_b = 0.0;
     };
 
+/// Adds the squeeze force of a record at approach rate `rate` (n . (v_a - v_b) - u_image)
+/// to the virial sum W (r (x) F_a) and to the type forces.
+inline void add_squeeze_totals(const SqueezeRecord& q,
+                               double rate,
+                               std::array<double, 9>& W,
+                               std::vector<::confsusp::Vec3>& type_force)
+    {
+    const ::confsusp::Vec3 f = (-q.c * rate) * q.n;
+    const double rv[3] = {q.r.x, q.r.y, q.r.z}, fv[3] = {f.x, f.y, f.z};
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+            W[3 * a + b] += rv[a] * fv[b];
+    type_force[q.type_a] += f;
+    type_force[q.type_b] -= f;
+    }
+
 /// Pairwise lubrication (squeeze, shear, pump) between near-contacting spheres.
 class PYBIND11_EXPORT LubricationForce : public PairForceBase
     {

@@ -258,3 +258,18 @@ def test_an_approaching_pair_is_damped_by_backward_euler():
     # explicitly this step would reverse the approach (dt 2 c / m >> 2)
     assert 2 * dt * c0 / m > 10
     assert method.squeeze_iterations >= 2
+
+
+@pytest.mark.parametrize("bulk", [False, True], ids=["particle-walls", "lees-edwards"])
+def test_the_first_logged_stress_has_the_squeeze_of_the_start(bulk):
+    # before any kick the force reports the squeeze at the evaluation's velocities, so a
+    # run's first logged frame (t = 0) is the embedded engine's sample of the start
+    sp = make_spec(bulk)
+    emb, run = start_both(sp)
+    run.simulation.run(0)
+    ev = emb.evaluate(emb.velocities, emb.omegas, 0.0)
+    expected = -ev.virial_hydro / emb.cell.stress_volume
+    logged = np.reshape(run.lubrication.stress, (3, 3))
+    _, W_sq, _ = squeeze_sum(emb, emb.velocities)
+    assert np.abs(W_sq).max() > 1e-3 * np.abs(ev.virial_hydro).max()  # the squeeze matters
+    assert logged == pytest.approx(expected, abs=1e-9 * np.abs(expected).max())
