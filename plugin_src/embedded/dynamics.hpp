@@ -205,6 +205,26 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
     const Box box = box_at(s, t);
     const WallState w = walls_at(s, t), w0 = walls_at(s, t0);
     const double rate = s.protocol.rate(t);
+    // contact plus (where walls lubricate) the lubrication range of a sphere-wall pair
+    auto wall_reach = [&](double a_i, double a_p) {
+        double reach = a_i + a_p;
+        if (s.lubricate_walls)
+            reach +=
+                std::max(0.0, s.wall_lub.h_max * gap_scale_length(s.wall_lub.gap_scale, a_i, a_p));
+        return reach;
+    };
+    // the term of a sphere with a wall particle moving at vp (its pair function's result)
+    auto wall_verlet_term = [](const PairResult& res, const Vec3& vp, VerletTerm& out) {
+        out.has_force = out.has_torque = true;
+        out.f = res.force_hydro_i + res.force_contact_i;
+        out.t_i = res.torque_i;
+        out.lubricated = res.lubricated;
+        if (res.lubricated) {
+            out.squeeze = res.squeeze;
+            out.n = res.normal;
+            out.u = res.normal.x * vp.x; // the wall particle's approach
+        }
+    };
     // the term of wall pair k (sphere sp_i[k] and wall particle sp_k[k])
     auto wall_term = [&](std::size_t k, CoefficientCache& cache, VerletTerm& out) {
         const std::size_t i = s.sp_i[k], p = s.sp_k[k];
@@ -217,10 +237,7 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         // particles, 99 %): leave them before the pair function (its exact test decides
         // the rest; the margin only keeps that test the judge at the boundary)
         const double a_i = s.radius[i], a_p = s.partner_radius[p];
-        double reach = a_i + a_p;
-        if (s.lubricate_walls)
-            reach +=
-                std::max(0.0, s.wall_lub.h_max * gap_scale_length(s.wall_lub.gap_scale, a_i, a_p));
+        const double reach = wall_reach(a_i, a_p);
         if (dot(r_ip, r_ip) > reach * reach * (1.0 + 1e-9)) {
             out = VerletTerm{};
             return;
@@ -229,15 +246,7 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         const PairResult res =
             pair_interaction(r_ip, a_i, a_p, load(vel, i), vp, load(omg, i), Vec3{}, s.wall_lub,
                              s.con, s.lubricate_walls, &cache);
-        out.has_force = out.has_torque = true;
-        out.f = res.force_hydro_i + res.force_contact_i;
-        out.t_i = res.torque_i;
-        out.lubricated = res.lubricated;
-        if (res.lubricated) {
-            out.squeeze = res.squeeze;
-            out.n = res.normal;
-            out.u = res.normal.x * vp.x; // the wall particle's approach
-        }
+        wall_verlet_term(res, vp, out);
     };
     // the terms of sphere i with the particles of both lattice walls, in wall, row and
     // column order (visit(term) for each; the same physics as wall_term)
@@ -246,30 +255,19 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
         const double a_i = s.radius[i];
         for (int side = 0; side < 2; ++side) {
             const LatticeWall& wall = s.lattice[side];
-            double reach = a_i + wall.radius;
-            if (s.lubricate_walls)
-                reach += std::max(0.0, s.wall_lub.h_max * gap_scale_length(s.wall_lub.gap_scale,
-                                                                           a_i, wall.radius));
             const Vec3 vp{w.vel[side], 0.0, 0.0};
-            visit_lattice_partners(wall, w.disp[side], box, x_i, reach * (1.0 + 1e-9),
-                                   [&](const Vec3& r_ip, double a_p) {
-                                       const PairResult res = pair_interaction(
-                                           r_ip, a_i, a_p, v_i, vp, w_i, Vec3{}, s.wall_lub, s.con,
-                                           s.lubricate_walls, &cache);
-                                       if (!res.lubricated && !res.in_contact)
-                                           return;
-                                       VerletTerm term;
-                                       term.has_force = term.has_torque = true;
-                                       term.f = res.force_hydro_i + res.force_contact_i;
-                                       term.t_i = res.torque_i;
-                                       term.lubricated = res.lubricated;
-                                       if (res.lubricated) {
-                                           term.squeeze = res.squeeze;
-                                           term.n = res.normal;
-                                           term.u = res.normal.x * vp.x;
-                                       }
-                                       visit(term);
-                                   });
+            visit_lattice_partners(
+                wall, w.disp[side], box, x_i, wall_reach(a_i, wall.radius) * (1.0 + 1e-9),
+                [&](const Vec3& r_ip, double a_p) {
+                    const PairResult res =
+                        pair_interaction(r_ip, a_i, a_p, v_i, vp, w_i, Vec3{}, s.wall_lub, s.con,
+                                         s.lubricate_walls, &cache);
+                    if (!res.lubricated && !res.in_contact)
+                        return;
+                    VerletTerm term;
+                    wall_verlet_term(res, vp, term);
+                    visit(term);
+                });
         }
     };
     // a sphere pair's frame velocity: j's image moves with the flow at its image

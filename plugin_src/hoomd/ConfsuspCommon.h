@@ -21,7 +21,7 @@
 #include <vector>
 
 #ifdef ENABLE_MPI
-#include <mpi.h>
+    #include <mpi.h>
 #endif
 
 namespace hoomd
@@ -71,14 +71,16 @@ angular_velocity(const Scalar4& orientation, const Scalar4& angmom, const Scalar
 /// only grows; a disabled type pair asks for no range at all.
 class TypePairRange
     {
-    public:
+public:
     TypePairRange(std::shared_ptr<SystemDefinition> sysdef, std::shared_ptr<md::NeighborList> nlist)
-        : m_sysdef(sysdef), m_pdata(sysdef->getParticleData()), m_nlist(nlist),
+        : m_sysdef(sysdef),
+          m_pdata(sysdef->getParticleData()),
+          m_nlist(nlist),
           m_ntypes(sysdef->getParticleData()->getNTypes()),
           m_enabled(m_ntypes * m_ntypes, 1)
         {
-        m_r_cut = std::make_shared<GlobalArray<Scalar>>(m_ntypes * m_ntypes,
-                                                        m_pdata->getExecConf());
+        m_r_cut
+            = std::make_shared<GlobalArray<Scalar>>(m_ntypes * m_ntypes, m_pdata->getExecConf());
             {
             ArrayHandle<Scalar> h(*m_r_cut, access_location::host, access_mode::overwrite);
             std::fill(h.data, h.data + m_ntypes * m_ntypes, Scalar(0));
@@ -160,7 +162,7 @@ class TypePairRange
         return double(h.data[ta * m_ntypes + tb]);
         }
 
-    private:
+private:
     std::shared_ptr<SystemDefinition> m_sysdef;
     std::shared_ptr<ParticleData> m_pdata;
     std::shared_ptr<md::NeighborList> m_nlist;
@@ -177,7 +179,7 @@ class TypePairRange
 /// n_y times the velocity jump of a sheared periodic box), whether the force on j is to
 /// be written here, and the weight of this visit in a system-wide sum over pairs (1, or
 /// 1/2 where the same pair is also met from j's side).
-template<class Callback>
+template <class Callback>
 void for_each_pair(const std::shared_ptr<ParticleData>& pdata,
                    const std::shared_ptr<md::NeighborList>& nlist,
                    Callback&& callback)
@@ -236,6 +238,32 @@ inline void add_half_virial(Scalar* virial,
     virial[4 * pitch + idx] += Scalar(0.25 * (r.y * f.z + r.z * f.y));
     virial[5 * pitch + idx] += Scalar(0.5 * r.z * f.z);
     }
+
+#ifdef ENABLE_MPI
+/// Every rank's `send`, concatenated in rank order, on every rank (MPI_Allgatherv).
+inline std::vector<double>
+allgather_doubles(const std::shared_ptr<const ExecutionConfiguration>& exec,
+                  const std::vector<double>& send)
+    {
+    MPI_Comm comm = exec->getMPICommunicator();
+    const int n_ranks = int(exec->getNRanks());
+    int mine = int(send.size());
+    std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
+    MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    for (int r = 1; r < n_ranks; ++r)
+        offsets[r] = offsets[r - 1] + counts[r - 1];
+    std::vector<double> all(size_t(offsets[n_ranks - 1] + counts[n_ranks - 1]));
+    MPI_Allgatherv(send.data(),
+                   mine,
+                   MPI_DOUBLE,
+                   all.data(),
+                   counts.data(),
+                   offsets.data(),
+                   MPI_DOUBLE,
+                   comm);
+    return all;
+    }
+#endif
 
 /// Sum a 3x3 tensor over MPI ranks (no-op in a serial run).
 inline void reduce_tensor(const std::shared_ptr<SystemDefinition>& sysdef, double* m, int n)

@@ -71,22 +71,7 @@ void ImplicitSqueeze::gatherVelocities()
                                    double(v.w)};
             std::copy(row, row + 5, &send[5 * size_t(k)]);
             }
-        MPI_Comm comm = m_pdata->getExecConf()->getMPICommunicator();
-        const int n_ranks = int(m_pdata->getExecConf()->getNRanks());
-        int mine = int(send.size());
-        std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
-        MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-        for (int r = 1; r < n_ranks; ++r)
-            offsets[r] = offsets[r - 1] + counts[r - 1];
-        std::vector<double> all(size_t(offsets[n_ranks - 1] + counts[n_ranks - 1]));
-        MPI_Allgatherv(send.data(),
-                       mine,
-                       MPI_DOUBLE,
-                       all.data(),
-                       counts.data(),
-                       offsets.data(),
-                       MPI_DOUBLE,
-                       comm);
+        const std::vector<double> all = allgather_doubles(m_pdata->getExecConf(), send);
         for (size_t k = 0; k + 4 < all.size(); k += 5)
             {
             const size_t dof = size_t(all[k]);

@@ -192,13 +192,6 @@ void LubricationForce::ghostAngularVelocities()
     // ranks of a workstation or a node), and each ghost looks its owner's up by tag.
     const unsigned int n_local = m_pdata->getN();
     const unsigned int n_ghost = m_pdata->getNGhosts();
-    MPI_Comm comm = m_exec_conf->getMPICommunicator();
-    const int n_ranks = int(m_exec_conf->getNRanks());
-    int mine = int(4 * n_local);
-    std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
-    MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-    for (int r = 1; r < n_ranks; ++r)
-        offsets[r] = offsets[r - 1] + counts[r - 1];
     std::vector<double> send(4 * size_t(n_local));
     ArrayHandle<unsigned int> h_tag(m_pdata->getTags(), access_location::host, access_mode::read);
     for (unsigned int k = 0; k < n_local; ++k)
@@ -208,15 +201,7 @@ void LubricationForce::ghostAngularVelocities()
         send[4 * k + 2] = m_omega[k].y;
         send[4 * k + 3] = m_omega[k].z;
         }
-    std::vector<double> all(size_t(offsets[n_ranks - 1] + counts[n_ranks - 1]));
-    MPI_Allgatherv(send.data(),
-                   mine,
-                   MPI_DOUBLE,
-                   all.data(),
-                   counts.data(),
-                   offsets.data(),
-                   MPI_DOUBLE,
-                   comm);
+    const std::vector<double> all = allgather_doubles(m_exec_conf, send);
     m_omega_by_tag.assign(size_t(m_pdata->getMaximumTag()) + 1, Vec3{});
     for (size_t k = 0; k + 3 < all.size(); k += 4)
         m_omega_by_tag[size_t(all[k])] = Vec3{all[k + 1], all[k + 2], all[k + 3]};
@@ -416,22 +401,7 @@ void LubricationForce::finishSqueezeRecords()
                                        q.vn_b};
             send.insert(send.end(), row, row + width);
             }
-        MPI_Comm comm = m_exec_conf->getMPICommunicator();
-        const int n_ranks = int(m_exec_conf->getNRanks());
-        int mine = int(send.size());
-        std::vector<int> counts(n_ranks), offsets(n_ranks, 0);
-        MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-        for (int k = 1; k < n_ranks; ++k)
-            offsets[k] = offsets[k - 1] + counts[k - 1];
-        std::vector<double> all(size_t(offsets[n_ranks - 1] + counts[n_ranks - 1]));
-        MPI_Allgatherv(send.data(),
-                       mine,
-                       MPI_DOUBLE,
-                       all.data(),
-                       counts.data(),
-                       offsets.data(),
-                       MPI_DOUBLE,
-                       comm);
+        const std::vector<double> all = allgather_doubles(m_exec_conf, send);
         m_squeeze_records.resize(all.size() / width);
         for (size_t k = 0; k < m_squeeze_records.size(); ++k)
             {

@@ -148,8 +148,8 @@ def shear_threads(job):
 HOOMD_ENGINE = "hoomd_confsusp.hoomd_engine:run_shear"
 
 
-def shear_ranks(job):
-    """MPI ranks of one shear job: ``CONFSUSP_SHEAR_RANKS`` (default 0: no MPI launcher).
+def shear_ranks(job=None):
+    """MPI ranks of a shear job, the same for all: ``CONFSUSP_SHEAR_RANKS`` (0: no launcher).
 
     Only the HOOMD-blue engine (``CONFSUSP_SHEAR_ENGINE=hoomd_confsusp.hoomd_engine:run_shear``)
     runs a shear on several ranks; with 2 or more flow launches the operation as
@@ -288,6 +288,11 @@ def _failed_jobs_status(root):
 
 if __name__ == "__main__":
     root = os.environ.get("CONFSUSP_PROJECT", HERE)
+    try:  # a bad CONFSUSP_SHEAR_RANKS: its message, not flow's traceback
+        shear_ranks(None)
+    except ValueError as err:
+        print(f"project.py: {err}", file=sys.stderr)
+        sys.exit(2)
     _check_workspace(root)
     try:
         project = Confinement.get_project(root, search=False)

@@ -94,8 +94,7 @@ def stripes(job: pathlib.Path, spec: ShearCellSpec, confs) -> tuple[list[dict], 
 
 
 def write_csv(path: pathlib.Path, rows: list[dict]) -> None:
-    keys = sorted({k for r in rows for k in r}, key=lambda k: list(rows[0]).index(k)
-                  if k in rows[0] else 99)  # fmt: skip
+    keys = list(dict.fromkeys(k for r in rows for k in r))  # in order of first appearance
     tmp = path.with_suffix(".tmp")
     with open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)

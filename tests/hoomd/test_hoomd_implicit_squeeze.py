@@ -138,13 +138,17 @@ def squeeze_sum(emb, velocities, frames=True):
     return force, W, wall_top
 
 
-@pytest.mark.parametrize("bulk", [False, True], ids=["particle-walls", "lees-edwards"])
-def test_the_trajectory_is_the_embedded_engines(bulk):
-    sp = make_spec(bulk)
-    emb, run = start_both(sp)
-    dt = emb.dt_inertial
+@pytest.fixture(scope="module", params=[False, True], ids=["particle-walls", "lees-edwards"])
+def after_steps(request):
+    """(bulk, embedded cell, HOOMD run) after STEPS uninterrupted steps of each engine."""
+    emb, run = start_both(make_spec(request.param))
     run.simulation.run(STEPS)
-    emb.advance(STEPS * dt)
+    emb.advance(STEPS * emb.dt_inertial)
+    return request.param, emb, run
+
+
+def test_the_trajectory_is_the_embedded_engines(after_steps):
+    bulk, emb, run = after_steps
     assert emb.step == STEPS
     snap, L = hoomd_spheres(run, emb.n)
     x = snap.particles.position[: emb.n] + snap.particles.image[: emb.n] * L
@@ -161,13 +165,9 @@ def test_the_trajectory_is_the_embedded_engines(bulk):
     assert run.lubrication._cpp_obj.getNSqueezeRecords() > 0
 
 
-@pytest.mark.parametrize("bulk", [False, True], ids=["particle-walls", "lees-edwards"])
-def test_the_logged_stress_is_the_squeeze_at_the_last_kick(bulk):
-    sp = make_spec(bulk)
-    emb, run = start_both(sp)
+def test_the_logged_stress_is_the_squeeze_at_the_last_kick(after_steps):
+    bulk, emb, run = after_steps
     dt = emb.dt_inertial
-    run.simulation.run(STEPS)
-    emb.advance(STEPS * dt)
     # HOOMD-blue evaluated the non-squeeze forces F at x(n) with the half-step velocities
     # v_half; the last kick then solved M v = M (v_half + tau F/m) + tau F_sq(v). Its
     # logged stress is NS(v_half) + SQ(v) = S(v_half) + SQ(v - v_half) (SQ affine in v,

@@ -17,12 +17,18 @@ def _load(name):
     return mod
 
 
-def test_export_copies_figures_and_counts_jobs_and_costs(tmp_path):
+def _synthetic_study(tmp_path):
+    """A small reduced study (bulk, H/2a = 2, 3) run with the synthetic engine."""
     root = tmp_path / "study"
     runner.init_study(str(root), "reduced", stokesian={"enabled": False}, L=6.0,
                       gaps=(2.0, 3.0), side_gaps=())  # fmt: skip
     runner.run_study(str(root), engine="hoomd_confsusp.workflow.synthetic:run_shear",
                      progress=False)  # fmt: skip
+    return root
+
+
+def test_export_copies_figures_and_counts_jobs_and_costs(tmp_path):
+    root = _synthetic_study(tmp_path)
     out = tmp_path / "results"
     assert _load("export_results").main(["--project", str(root), "--out", str(out),
                                          "--command", "test"]) == 0  # fmt: skip
@@ -37,11 +43,7 @@ def test_export_copies_figures_and_counts_jobs_and_costs(tmp_path):
 
 def test_seed_box_reads_jobs_as_they_stand(tmp_path):
     # per-cycle |eta*| of every job with a log, stripes and cross-sections of the confined
-    root = tmp_path / "study"
-    runner.init_study(str(root), "reduced", stokesian={"enabled": False}, L=6.0,
-                      gaps=(2.0, 3.0), side_gaps=())  # fmt: skip
-    runner.run_study(str(root), engine="hoomd_confsusp.workflow.synthetic:run_shear",
-                     progress=False)  # fmt: skip
+    root = _synthetic_study(tmp_path)
     # one job gets a stress log of an exact viscoelastic signal: sigma = gamma0 omega
     # (eta' cos(omega t) + eta'' sin(omega t)) for strain gamma0 sin(omega t), so that
     # |eta*| = sqrt(eta'^2 + eta''^2) in every cycle

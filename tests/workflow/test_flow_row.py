@@ -137,7 +137,10 @@ def test_shear_ranks_launch_the_hoomd_engine_under_mpi(env):
     # the embedded engine on several ranks would run the same job twice: refused
     r = run(["project.py", "run", "-o", "shear", "--pretend"], dict(env, CONFSUSP_SHEAR_RANKS="2"),
             check=False)  # fmt: skip
-    assert r.returncode != 0 and "needs the HOOMD-blue engine" in r.stderr
+    assert r.returncode == 2 and "needs the HOOMD-blue engine" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = run(["project.py", "status"], dict(env, CONFSUSP_SHEAR_RANKS="two"), check=False)
+    assert r.returncode == 2 and "a number of MPI ranks" in r.stderr
     # the default: no launcher
     r = run(["project.py", "run", "-o", "shear", "--pretend"], env)
     assert "mpiexec" not in r.stdout
