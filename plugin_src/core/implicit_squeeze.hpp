@@ -45,6 +45,20 @@ struct SqueezeSolveResult {
     bool converged = true;
 };
 
+// sum_k a_k b_k over four interleaved partial sums: one running sum waits on each addition
+// (its latency), and the conjugate gradients' dot products were most of a kick's time. The
+// order is fixed, so the result does not depend on anything but a and b.
+inline double sum_of_products(const double* a, const double* b, std::size_t n) {
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    std::size_t k = 0;
+    for (; k + 4 <= n; k += 4)
+        for (int l = 0; l < 4; ++l)
+            s[l] += a[k + l] * b[k + l];
+    for (; k < n; ++k)
+        s[0] += a[k] * b[k];
+    return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
 // Approach rate n . (v_i - v_j) - u of a term at velocities vel (3N).
 inline double squeeze_rate(const SqueezeTerm& t, const double* vel) {
     Vec3 dv = load(vel, static_cast<std::size_t>(t.i));
@@ -70,26 +84,37 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
             std::fill(correction, correction + dim, 0.0);
         return out;
     }
-    // tau c and the masses once (the iterations only multiply)
-    std::vector<double> tc(terms.size()), mass(n);
-    for (std::size_t k = 0; k < terms.size(); ++k)
-        tc[k] = tau * terms[k].c;
+    // The operator A = M + tau D is stored in the form its products need. A term with a
+    // prescribed partner (j < 0) adds tau c n n^T to its sphere's diagonal 3x3 block, which
+    // also holds the mass; a sphere pair is kept as its scaled normal b = sqrt(tau c) n, whose
+    // part of A x is b (b . (x_i - x_j)) on i and the opposite on j (less work per iteration).
+    struct ScaledPair {
+        int32_t i, j;
+        Vec3 b;
+    };
+    std::vector<ScaledPair> pairs;
+    pairs.reserve(terms.size());
+    std::vector<double> tc(terms.size());
+    std::vector<double> diag(6 * n, 0.0), pre(6 * n); // symmetric blocks: xx, xy, xz, yy, yz, zz
     for (std::size_t p = 0; p < n; ++p)
-        mass[p] = 1.0 / inv_mass[p];
-    // block-Jacobi preconditioner, stored as the inverse of each symmetric 3x3 block
-    std::vector<double> pre(6 * n, 0.0); // xx, xy, xz, yy, yz, zz
-    for (std::size_t p = 0; p < n; ++p)
-        pre[6 * p] = pre[6 * p + 3] = pre[6 * p + 5] = mass[p];
-    auto add_block = [&](std::size_t p, const Vec3& e, double w) {
-        double* b = &pre[6 * p];
+        diag[6 * p] = diag[6 * p + 3] = diag[6 * p + 5] = 1.0 / inv_mass[p];
+    auto add_block = [](double* b, const Vec3& e, double w) {
         b[0] += w * e.x * e.x, b[1] += w * e.x * e.y, b[2] += w * e.x * e.z;
         b[3] += w * e.y * e.y, b[4] += w * e.y * e.z, b[5] += w * e.z * e.z;
     };
     for (std::size_t k = 0; k < terms.size(); ++k) {
         const SqueezeTerm& t = terms[k];
-        add_block(static_cast<std::size_t>(t.i), t.n, tc[k]);
-        if (t.j >= 0)
-            add_block(static_cast<std::size_t>(t.j), t.n, tc[k]);
+        tc[k] = tau * t.c;
+        if (t.j < 0)
+            add_block(&diag[6 * static_cast<std::size_t>(t.i)], t.n, tc[k]);
+        else
+            pairs.push_back({t.i, t.j, std::sqrt(tc[k]) * t.n});
+    }
+    // block-Jacobi preconditioner: the inverse of each sphere's whole diagonal block
+    std::copy(diag.begin(), diag.end(), pre.begin());
+    for (const ScaledPair& q : pairs) {
+        add_block(&pre[6 * static_cast<std::size_t>(q.i)], q.b, 1.0);
+        add_block(&pre[6 * static_cast<std::size_t>(q.j)], q.b, 1.0);
     }
     for (std::size_t p = 0; p < n; ++p) { // the inverse by cofactors (the blocks are SPD)
         double* b = &pre[6 * p];
@@ -100,36 +125,34 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
         b[3] = s * (xx * zz - xz * xz), b[4] = s * (xy * xz - xx * yz),
         b[5] = s * (xx * yy - xy * xy);
     }
-    // y = A x = M x + tau D x (the u terms are constant: they enter the right-hand side)
+    // y = A x (the u terms are constant: they enter the right-hand side)
     auto apply = [&](const double* x, double* y) {
-        for (std::size_t q = 0; q < dim; ++q)
-            y[q] = mass[q / 3] * x[q];
-        for (std::size_t k = 0; k < terms.size(); ++k) {
-            const SqueezeTerm& t = terms[k];
-            const std::size_t i = static_cast<std::size_t>(t.i);
-            double w = t.n.x * x[3 * i] + t.n.y * x[3 * i + 1] + t.n.z * x[3 * i + 2];
-            if (t.j >= 0) {
-                const std::size_t j = static_cast<std::size_t>(t.j);
-                w -= t.n.x * x[3 * j] + t.n.y * x[3 * j + 1] + t.n.z * x[3 * j + 2];
-                const double a = tc[k] * w;
-                y[3 * j] -= a * t.n.x, y[3 * j + 1] -= a * t.n.y, y[3 * j + 2] -= a * t.n.z;
-            }
-            const double a = tc[k] * w;
-            y[3 * i] += a * t.n.x, y[3 * i + 1] += a * t.n.y, y[3 * i + 2] += a * t.n.z;
+        for (std::size_t p = 0; p < n; ++p) {
+            const double* b = &diag[6 * p];
+            const double xx = x[3 * p], xy = x[3 * p + 1], xz = x[3 * p + 2];
+            y[3 * p] = b[0] * xx + b[1] * xy + b[2] * xz;
+            y[3 * p + 1] = b[1] * xx + b[3] * xy + b[4] * xz;
+            y[3 * p + 2] = b[2] * xx + b[4] * xy + b[5] * xz;
+        }
+        for (const ScaledPair& q : pairs) {
+            const std::size_t i = 3 * static_cast<std::size_t>(q.i);
+            const std::size_t j = 3 * static_cast<std::size_t>(q.j);
+            const double w = q.b.x * (x[i] - x[j]) + q.b.y * (x[i + 1] - x[j + 1]) +
+                             q.b.z * (x[i + 2] - x[j + 2]);
+            y[i] += w * q.b.x, y[i + 1] += w * q.b.y, y[i + 2] += w * q.b.z;
+            y[j] -= w * q.b.x, y[j + 1] -= w * q.b.y, y[j + 2] -= w * q.b.z;
         }
     };
     // z = P^-1 r; returns r . z
     auto precondition = [&](const double* r, double* z) {
-        double rz = 0.0;
         for (std::size_t p = 0; p < n; ++p) {
             const double* b = &pre[6 * p];
             const double rx = r[3 * p], ry = r[3 * p + 1], rz_ = r[3 * p + 2];
             z[3 * p] = b[0] * rx + b[1] * ry + b[2] * rz_;
             z[3 * p + 1] = b[1] * rx + b[3] * ry + b[4] * rz_;
             z[3 * p + 2] = b[2] * rx + b[4] * ry + b[5] * rz_;
-            rz += rx * z[3 * p] + ry * z[3 * p + 1] + rz_ * z[3 * p + 2];
         }
-        return rz;
+        return sum_of_products(r, z, dim);
     };
     // the correction x = v' - v solves A x = r_0 = tau (squeeze forces at v)
     std::vector<double> x(dim, 0.0), r(dim, 0.0), z(dim), p(dim), q(dim);
@@ -140,9 +163,7 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
         if (t.j >= 0)
             add_to(r.data(), static_cast<std::size_t>(t.j), -f);
     }
-    double r0_sq = 0.0;
-    for (double e : r)
-        r0_sq += e * e;
+    const double r0_sq = sum_of_products(r.data(), r.data(), dim);
     const double r0 = std::sqrt(r0_sq);
     if (!std::isfinite(r0)) { // NaN or inf velocities: say so instead of "converged"
         out.converged = false;
@@ -158,11 +179,9 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
     if (correction) { // start from the guess: r = r_0 - A x
         std::copy(correction, correction + dim, x.begin());
         apply(x.data(), q.data());
-        rn_sq = 0.0;
-        for (std::size_t k = 0; k < dim; ++k) {
+        for (std::size_t k = 0; k < dim; ++k)
             r[k] -= q[k];
-            rn_sq += r[k] * r[k];
-        }
+        rn_sq = sum_of_products(r.data(), r.data(), dim);
     }
     const double stop_sq = rtol * rtol * r0_sq;
     double rz = precondition(r.data(), z.data());
@@ -174,16 +193,12 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
         }
         ++out.iterations;
         apply(p.data(), q.data());
-        double pq = 0.0;
-        for (std::size_t k = 0; k < dim; ++k)
-            pq += p[k] * q[k];
-        const double alpha = rz / pq;
-        rn_sq = 0.0;
+        const double alpha = rz / sum_of_products(p.data(), q.data(), dim);
         for (std::size_t k = 0; k < dim; ++k) {
             x[k] += alpha * p[k];
             r[k] -= alpha * q[k];
-            rn_sq += r[k] * r[k];
         }
+        rn_sq = sum_of_products(r.data(), r.data(), dim);
         if (!std::isfinite(rn_sq)) {
             out.converged = false;
             break;

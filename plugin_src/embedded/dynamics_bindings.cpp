@@ -123,4 +123,31 @@ void register_dynamics(nb::module_& m) {
         },
         "Velocity-Verlet steps of the inertial integrator (see plugin_src/embedded/dynamics.hpp);\n"
         "returns (steps, conjugate-gradient iterations of the implicit squeeze, their maximum).");
+
+    m.def(
+        "implicit_squeeze_solve",
+        [](Index1 term_i, Index1 term_j, Array2 normal, Array1 resistance, Array1 frame_velocity,
+           Array1 inv_mass, double tau, Mut2 vel, double rtol) {
+            const std::size_t n = inv_mass.shape(0), k = term_i.shape(0);
+            check_shape_n3(vel.shape(0), vel.shape(1), n, "vel");
+            check_shape_n3(normal.shape(0), normal.shape(1), k, "normal");
+            if (term_j.shape(0) != k || resistance.shape(0) != k || frame_velocity.shape(0) != k)
+                throw std::invalid_argument("implicit_squeeze_solve: term arrays differ in length");
+            std::vector<SqueezeTerm> terms(k);
+            for (std::size_t t = 0; t < k; ++t) {
+                const int32_t i = term_i.data()[t], j = term_j.data()[t];
+                if (i < 0 || static_cast<std::size_t>(i) >= n || j >= static_cast<int32_t>(n) ||
+                    j == i)
+                    throw std::invalid_argument("implicit_squeeze_solve: term index out of range");
+                terms[t] = {i, j, Vec3{normal(t, 0), normal(t, 1), normal(t, 2)},
+                            resistance.data()[t], frame_velocity.data()[t]};
+            }
+            const SqueezeSolveResult r =
+                solve_implicit_squeeze(terms, inv_mass.data(), n, tau, vel.data(), rtol, 1000);
+            return nb::make_tuple(r.iterations, r.residual, r.converged);
+        },
+        "term_i"_a, "term_j"_a, "normal"_a, "resistance"_a, "frame_velocity"_a, "inv_mass"_a,
+        "tau"_a, "vel"_a, "rtol"_a,
+        "One backward-Euler squeeze kick (plugin_src/core/implicit_squeeze.hpp), in place on vel;\n"
+        "term_j < 0: a partner of prescribed velocity. Returns (iterations, residual, converged).");
 }

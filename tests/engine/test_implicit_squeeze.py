@@ -43,6 +43,44 @@ def two_sphere_step(h0, approach, dt, mass, rtol=1e-14):
     return out, pos, vel
 
 
+def dense_backward_euler(ti, tj, normal, c, u, inv_mass, tau, vel):
+    """(M + tau D) v' = M v + tau sum_k c_k u_k b_k solved densely, b_k = n_k (e_i - e_j)."""
+    n = len(inv_mass)
+    A = np.kron(np.diag(1.0 / inv_mass), np.eye(3))
+    rhs = (vel / inv_mass[:, None]).reshape(-1)
+    for i, j, nk, ck, uk in zip(ti, tj, normal, c, u, strict=True):
+        b = np.zeros(3 * n)
+        b[3 * i : 3 * i + 3] = nk
+        if j >= 0:
+            b[3 * j : 3 * j + 3] = -nk
+        A += tau * ck * np.outer(b, b)
+        rhs += tau * ck * uk * b
+    return np.linalg.solve(A, rhs).reshape(n, 3)
+
+
+@pytest.mark.parametrize("stiffness", [0.05, 3.0, 300.0])  # tau c / m
+def test_kick_solves_the_backward_euler_system_of_a_random_network(stiffness):
+    """The compiled kick (CG, block Jacobi, folded wall terms, four-way dot products) against a
+    dense solve of the same linear system: sphere pairs and prescribed partners (j < 0) with
+    frame velocities, unequal masses, a sphere in several terms."""
+    rng = np.random.default_rng(7)
+    n, k = 40, 120
+    ti = rng.integers(0, n, k).astype(np.int32)
+    tj = rng.integers(-1, n, k).astype(np.int32)
+    tj[tj == ti] = -1
+    normal = rng.normal(size=(k, 3))
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    c = stiffness * rng.uniform(0.1, 1.0, k)
+    u = rng.normal(size=k)
+    inv_mass = 1.0 / rng.uniform(0.5, 2.0, n)
+    vel = rng.normal(size=(n, 3))
+    expected = dense_backward_euler(ti, tj, normal, c, u, inv_mass, 1.0, vel)
+    its, residual, converged = _core.implicit_squeeze_solve(ti, tj, normal, c, u, inv_mass,
+                                                            1.0, vel, 1e-12)  # fmt: skip
+    assert converged and residual < 1e-12 and its > 1
+    assert np.abs(vel - expected).max() < 1e-9 * np.abs(expected).max()
+
+
 @pytest.mark.parametrize("stiffness", [0.3, 30.0])  # tau c / m: explicit-like and stiff
 def test_isolated_pair_follows_backward_euler_written_out_by_hand(stiffness):
     h0, w0, mass = 0.02, 0.5, 0.05
