@@ -19,7 +19,14 @@ Each case runs ``--warmup`` steps, then ``--steps`` steps timed (wall clock and 
 CPU time), best of ``--repeats``. Requires HOOMD-blue with the component; prints a note
 and exits otherwise.
 
+Under ``mpirun -n R`` HOOMD-blue runs on R ranks (its default domain decomposition) and
+the table gives the wall time per step across them and rank 0's CPU time; the embedded
+engine, which is serial, is timed on rank 0 before the ranks start together, and its
+columns give the serial reference of the same window.
+
 Run:  OMP_NUM_THREADS=1 python benchmarks/bench_hoomd.py --sizes 1000 4000
+      OMP_NUM_THREADS=1 mpirun -n 2 python benchmarks/bench_hoomd.py --cases seed \
+          --squeeze implicit --steps 100 --warmup 20 --repeats 1
 """
 
 from __future__ import annotations
@@ -109,24 +116,32 @@ def main() -> None:
         emb = ShearCell(sp)
         run = hoomd_run(emb, sp)
         sim = run.simulation
+        comm = sim.device.communicator
         n_wall = sum(w.n for w in emb.cell.walls)
-        emb.advance(1e6, max_steps=args.warmup)
+        e_wall = e_cpu = np.nan
+        if comm.rank == 0:  # the serial reference, while the other ranks wait
+            emb.advance(1e6, max_steps=args.warmup)
+
+            def emb_steps(k, emb=emb):
+                emb.advance(1e6, max_steps=k)
+
+            e_wall, e_cpu = timed(emb_steps, args.steps, args.repeats)
+        comm.barrier()
         sim.run(args.warmup)
-
-        def emb_steps(k, emb=emb):
-            emb.advance(1e6, max_steps=k)
-
-        e_wall, e_cpu = timed(emb_steps, args.steps, args.repeats)
         h_wall, h_cpu = timed(sim.run, args.steps, args.repeats)
         # a cycle of the oscillatory cases, a unit strain of the steady one
         period = getattr(sp.protocol, "period", 1.0)
         hours = h_wall * period / emb.dt_inertial / 3.6e6
-        rows.append([case, squeeze, emb.n, n_wall, f"{emb.dt_inertial:.3g}", f"{e_wall:.3g}",
+        rows.append([case, squeeze, comm.num_ranks, emb.n, n_wall, f"{emb.dt_inertial:.3g}",
+                     f"{e_wall:.3g}",
                      f"{h_wall:.3g}", f"{h_wall / e_wall:.2f}", f"{e_cpu:.3g}",
                      f"{h_cpu:.3g}", f"{hours:.3g}", f"{peak_memory_mib():.0f}",
                      f"{os.getloadavg()[0]:.2f}"])  # fmt: skip
+    if comm.rank != 0:
+        return
     version = hoomd_engine._import_hoomd().version.version
-    print_table(["case", "squeeze", "N", "walls", "dt", "embedded ms", "HOOMD ms", "ratio",
+    print_table(["case", "squeeze", "ranks", "N", "walls", "dt", "embedded ms", "HOOMD ms",
+                 "ratio",
                  "emb CPU ms", "HOOMD CPU ms", "HOOMD h/cycle", "peak MiB", "load"], rows,
                 f"ms per step, one thread; HOOMD-blue {version}\nmachine: {machine()}")  # fmt: skip
 
