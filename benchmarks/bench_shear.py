@@ -14,8 +14,11 @@ one thread. Cases (``--case``):
 * ``inertial_confined``: the same at H/2a = 5 between the seed's walls of fixed
   0.1-diameter particles.
 
-``--squeeze explicit implicit`` times the inertial cases with either scheme of
-:class:`~hoomd_confsusp.models.Inertial`.
+``--squeeze explicit implicit all`` times the inertial cases with the schemes of
+:class:`~hoomd_confsusp.models.Inertial`: the seed's velocity Verlet, the squeeze
+implicit (``squeeze="implicit"``) and every lubrication mode implicit
+(``squeeze="implicit", lubrication="implicit"``). The inertial rows also give the
+conjugate-gradient iterations per implicit kick.
 
 Per size the script runs ``--steps`` steps after a warm-up and reports ms per step,
 steps per unit strain (from the strain covered) and seconds per unit strain.
@@ -69,7 +72,9 @@ def spec_for(case: str, n: int, phi: float, solver: str, tolerance: float = 1e-8
 
         from hoomd_confsusp.workflow.presets import SEED_WALL
 
-        integ = Inertial(stokes_number=0.01, self_drag=0.0, squeeze=squeeze)
+        integ = Inertial(stokes_number=0.01, self_drag=0.0,
+                         squeeze="explicit" if squeeze == "explicit" else "implicit",
+                         lubrication="implicit" if squeeze == "all" else "explicit")  # fmt: skip
         if case == "inertial":
             box = box_for_volume_fraction(np.ones(n), phi)
             return ShearCellSpec(gap=None, phi=phi, Lx=box.Lx, Lz=box.Lz, species=mono,
@@ -101,8 +106,8 @@ def main() -> None:
         "--squeeze",
         nargs="+",
         default=["explicit"],
-        choices=["explicit", "implicit"],
-        help="inertial cases: the schemes",
+        choices=["explicit", "implicit", "all"],
+        help="inertial cases: the schemes (all: every lubrication mode implicit)",
     )
     args = parser.parse_args()
     rows = []
@@ -113,6 +118,7 @@ def main() -> None:
         sim = ShearCell(spec)
         sim.advance(1e6, max_steps=5)  # warm up: leave the initial packing, fill caches
         step0, t0_sim = sim.step, sim.time
+        iters0 = getattr(sim, "squeeze_iterations", 0)
         t0 = time.perf_counter()
         sim.advance(1e6, max_steps=args.steps)
         wall = time.perf_counter() - t0
@@ -120,9 +126,12 @@ def main() -> None:
         strain = sim.time - t0_sim
         ms = wall / steps * 1e3
         per_strain = steps / strain if strain > 0 else float("nan")
+        kicks = (getattr(sim, "squeeze_iterations", 0) - iters0) / (2 * steps)
         rows.append([sim.n, args.case, squeeze, f"{ms:.3g}", f"{per_strain:.0f}",
-                     f"{ms * per_strain / 1e3:.3g}", f"{peak_memory_mib():.0f}"])  # fmt: skip
-    print_table(["N", "case", "squeeze", "ms/step", "steps/strain", "s/strain", "peak MiB"], rows,
+                     f"{ms * per_strain / 1e3:.3g}", f"{kicks:.1f}" if kicks else "-",
+                     f"{peak_memory_mib():.0f}"])  # fmt: skip
+    print_table(["N", "case", "squeeze", "ms/step", "steps/strain", "s/strain",
+                 "CG its/kick", "peak MiB"], rows,
                 f"shear-cell engine, phi = {args.phi}, solver {args.solver}, "
         f"tolerance {args.tolerance:g}\n"
                 f"machine: {machine()}")  # fmt: skip

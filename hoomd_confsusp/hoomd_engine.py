@@ -683,6 +683,11 @@ def run_shear(spec, out_dir, progress: bool = True, max_wall_time=None, threads=
         )
     if getattr(p, "direction", 0.0) != 0.0:
         raise ValueError("the HOOMD engine shears along x only (protocol.direction = 0)")
+    if integ.lubrication == "implicit":
+        raise ValueError(
+            "the HOOMD engine takes the squeeze implicitly, not the whole lubrication: use "
+            "integrator=Inertial(lubrication='explicit'), or the embedded engine"
+        )
     hoomd = _import_hoomd()
     t_wall0, t_cpu0 = time.perf_counter(), time.process_time()
     out = pathlib.Path(out_dir)

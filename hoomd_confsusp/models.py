@@ -376,6 +376,15 @@ class Inertial:
     contact spring and the one-body drag: 22 times the explicit step. Bulk and
     particle-wall cells sheared along x (the C++ loop) only.
 
+    With ``lubrication="implicit"`` (and ``squeeze="implicit"``) every mode of the pair
+    lubrication (squeeze, sliding, rolling, their couplings) is taken backward-Euler in
+    each half kick (``plugin_src/core/implicit_lubrication.hpp``):
+    (M + dt/2 R) U' = M U + dt/2 b, with U the velocities and angular velocities, M the
+    masses and moments of inertia, R the lubrication resistance matrix and b the
+    lubrication forces of the partners' frames at U = 0; the contacts and the drag stay
+    explicit, and the step is ``safety`` times the contact period sqrt(m / k) (and the
+    drag time): about 21 times the implicit squeeze's at St = 0.01. Same geometries.
+
     Attributes:
         stokes_number: St (seed: Re = 0.01).
         safety: fraction of the stability estimate used as the time step (measured on a
@@ -385,14 +394,18 @@ class Inertial:
             (default :data:`DEFAULT_SELF_DRAG`; the seed's model is 0).
         squeeze: ``"explicit"`` (velocity Verlet, the seed's) or ``"implicit"`` (the
             squeeze damping backward-Euler in each half kick; a longer stable step).
+        lubrication: ``"explicit"`` (the other modes as the seed's; the squeeze as
+            ``squeeze`` says) or ``"implicit"`` (every lubrication mode backward-Euler;
+            needs ``squeeze="implicit"``).
     """
 
-    _OMIT_AT_DEFAULT = ("squeeze",)
+    _OMIT_AT_DEFAULT = ("squeeze", "lubrication")
 
     stokes_number: float = 0.01
     safety: float = 0.5
     self_drag: float = DEFAULT_SELF_DRAG
     squeeze: str = "explicit"
+    lubrication: str = "explicit"
 
     def __post_init__(self):
         _validate.positive("integrator.stokes_number", self.stokes_number)
@@ -404,6 +417,15 @@ class Inertial:
             )
         if self.squeeze not in ("explicit", "implicit"):
             raise ValueError(f"integrator.squeeze: {self.squeeze!r}; use 'explicit' or 'implicit'")
+        if self.lubrication not in ("explicit", "implicit"):
+            raise ValueError(
+                f"integrator.lubrication: {self.lubrication!r}; use 'explicit' or 'implicit'"
+            )
+        if self.lubrication == "implicit" and self.squeeze != "implicit":
+            raise ValueError(
+                "integrator.lubrication='implicit' takes the squeeze implicitly too: "
+                "set squeeze='implicit' as well"
+            )
 
 
 def _to_plain(obj) -> Any:

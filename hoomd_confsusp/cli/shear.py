@@ -235,11 +235,12 @@ def add_parser(subparsers) -> None:
     )
     g.add_argument(
         "--squeeze",
-        choices=["explicit", "implicit"],
+        choices=["explicit", "implicit", "all"],
         default="explicit",
         help="inertial: the squeeze lubrication in the velocity-Verlet forces (explicit, the "
         "seed's) or backward-Euler in each half kick (implicit: about 20 times longer steps "
-        "at St = 0.01; bulk and particle walls)",
+        "at St = 0.01; bulk and particle walls); all: every lubrication mode backward-Euler "
+        "(about 20 times longer again; Inertial(lubrication='implicit'))",
     )
     g.add_argument(
         "--self-drag",
@@ -324,8 +325,11 @@ def spec_from_args(args) -> ShearCellSpec:
         integrator = Overdamped(args.max_displacement, args.max_strain_step, args.self_drag,
                                 tolerance=args.tolerance, solver=args.solver)  # fmt: skip
     else:
+        squeeze = "explicit" if args.squeeze == "explicit" else "implicit"
+        lubrication_scheme = "implicit" if args.squeeze == "all" else "explicit"
         integrator = Inertial(stokes_number=args.stokes, safety=args.safety,
-                              self_drag=args.self_drag, squeeze=args.squeeze)  # fmt: skip
+                              self_drag=args.self_drag, squeeze=squeeze,
+                              lubrication=lubrication_scheme)  # fmt: skip
     lubrication = LubricationModel(viscosity=args.viscosity, h_min=args.h_min, h_max=args.h_max,
                                    gap_scale=args.gap_scale,
                                    enabled=not args.no_lubrication, form=args.lubrication_form,

@@ -30,6 +30,13 @@ class Integration:
     #: Relative residual of the implicit squeeze's conjugate-gradient solves (of the
     #: momentum balance of each kick, relative to the squeeze impulses it removes).
     SQUEEZE_RTOL = 1e-6
+    #: The same for the kicks of the whole lubrication (``Inertial(lubrication="implicit")``).
+    #: Bulk phi = 0.50, St = 0.01, N = 200, two packings, 40 strains each
+    #: (docs/benchmarks.md, "All lubrication implicit"): against the implicit squeeze the
+    #: hydrodynamic stress is 2.5 +- 1.5 % lower at 1e-4 and 1.2 +- 1.5 % at 1e-6, the
+    #: contact stress within 1 %; 1e-4 takes 15 iterations per kick where 1e-6 takes 43
+    #: (on the seed's 60a cell 42 against 74).
+    LUBRICATION_RTOL = 1e-4
     #: With the squeeze implicit, the explicit sliding and rolling rate of a sphere is this
     #: many times that of its stiffest pair: those resistances grow only like ln(1/xi), so
     #: every neighbour in range adds nearly as much as the closest. Measured (phi = 0.52,
@@ -49,6 +56,10 @@ class Integration:
             sizes.append(self.SMOOTH_WALL_RADIUS * float(a.max()))  # the plane is stiffest
         eta = self.lub.viscosity
         spring = math.sqrt(m_min / self.con.stiffness)
+        if self.spec.integrator.lubrication == "implicit":
+            # what stays explicit: the contact spring and the one-body drag
+            drag = self._drag_rate()
+            return self.spec.integrator.safety * (min(spring, 1.0 / drag) if drag > 0 else spring)
         if self.spec.integrator.squeeze == "implicit":
             return self.spec.integrator.safety * min(self._explicit_damping_time(sizes), spring)
         worst = 0.0
@@ -82,9 +93,12 @@ class Integration:
                 rolling = (res.pump + abs(res.coupling) * (ai + aj)) * (inv_ii + inv_ij)
                 coupling = abs(res.coupling) * inv_sliding / (ai + aj)
                 pairs = max(pairs, eta * (sliding + rolling + coupling))
-        drag = max(float(np.max(self.drag_t / self.mass)),
+        return 1.0 / (self.NEIGHBOUR_FACTOR * pairs + self._drag_rate())
+
+    def _drag_rate(self) -> float:
+        """Largest rate of the one-body drag, drag / mass or drag / moment of inertia."""
+        return max(float(np.max(self.drag_t / self.mass)),
                    float(np.max(self.drag_r / self.inertia)))  # fmt: skip
-        return 1.0 / (self.NEIGHBOUR_FACTOR * pairs + drag)
 
     def _mass_of(self, radius: float) -> float:
         """Mass of a suspension sphere of this radius (St = rho gammadot_0 a^2 / eta_f)."""
@@ -152,6 +166,7 @@ class Integration:
     def _advance_native(self, t_target: float, max_steps: int | None) -> None:
         """Velocity-Verlet steps in C++ (bulk and rough walls); same scheme as _verlet_step."""
         implicit = self.spec.integrator.squeeze == "implicit"
+        all_implicit = self.spec.integrator.lubrication == "implicit"
         first = self.step
         while self.time < t_target - 1e-12:
             left = None if max_steps is None else max_steps - (self.step - first)
@@ -207,7 +222,8 @@ class Integration:
                 box.kind_code, box.Lx, box.Ly, box.Lz, self.spec.bulk,
                 p.moving == "both", self.cell.H, y0, y1, isinstance(p, OscillatoryShear),
                 getattr(p, "gamma0", 1.0), getattr(p, "omega", 1.0), t0, dt, n_full, self.skin,
-                implicit, self.SQUEEZE_RTOL, lattice,
+                implicit, self.LUBRICATION_RTOL if all_implicit else self.SQUEEZE_RTOL, lattice,
+                all_implicit,
             )  # fmt: skip
             self.positions, self.velocities, self.omegas = state[0], state[1], state[2]
             self._force = (state[3], state[4])

@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "conjugate_gradients.hpp"
 #include "vec3.hpp"
 
 namespace confsusp {
@@ -39,24 +40,18 @@ struct SqueezeTerm {
     double u = 0.0; // normal velocity of the partner's frame
 };
 
-struct SqueezeSolveResult {
-    int iterations = 0;
-    double residual = 0.0; // final |r| / |r_0| (0 when r_0 = 0)
-    bool converged = true;
-};
+using SqueezeSolveResult = ConjugateGradientResult;
 
-// sum_k a_k b_k over four interleaved partial sums: one running sum waits on each addition
-// (its latency), and the conjugate gradients' dot products were most of a kick's time. The
-// order is fixed, so the result does not depend on anything but a and b.
-inline double sum_of_products(const double* a, const double* b, std::size_t n) {
-    double s[4] = {0.0, 0.0, 0.0, 0.0};
-    std::size_t k = 0;
-    for (; k + 4 <= n; k += 4)
-        for (int l = 0; l < 4; ++l)
-            s[l] += a[k + l] * b[k + l];
-    for (; k < n; ++k)
-        s[0] += a[k] * b[k];
-    return (s[0] + s[1]) + (s[2] + s[3]);
+// y_p = B_p x_p for every sphere p, B_p a symmetric 3x3 block stored as xx, xy, xz, yy, yz, zz.
+inline void apply_symmetric_blocks(const double* blocks, const double* x, double* y,
+                                   std::size_t n) {
+    for (std::size_t p = 0; p < n; ++p) {
+        const double* b = &blocks[6 * p];
+        const double xx = x[3 * p], xy = x[3 * p + 1], xz = x[3 * p + 2];
+        y[3 * p] = b[0] * xx + b[1] * xy + b[2] * xz;
+        y[3 * p + 1] = b[1] * xx + b[3] * xy + b[4] * xz;
+        y[3 * p + 2] = b[2] * xx + b[4] * xy + b[5] * xz;
+    }
 }
 
 // Approach rate n . (v_i - v_j) - u of a term at velocities vel (3N).
@@ -127,13 +122,7 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
     }
     // y = A x (the u terms are constant: they enter the right-hand side)
     auto apply = [&](const double* x, double* y) {
-        for (std::size_t p = 0; p < n; ++p) {
-            const double* b = &diag[6 * p];
-            const double xx = x[3 * p], xy = x[3 * p + 1], xz = x[3 * p + 2];
-            y[3 * p] = b[0] * xx + b[1] * xy + b[2] * xz;
-            y[3 * p + 1] = b[1] * xx + b[3] * xy + b[4] * xz;
-            y[3 * p + 2] = b[2] * xx + b[4] * xy + b[5] * xz;
-        }
+        apply_symmetric_blocks(diag.data(), x, y, n);
         for (const ScaledPair& q : pairs) {
             const std::size_t i = 3 * static_cast<std::size_t>(q.i);
             const std::size_t j = 3 * static_cast<std::size_t>(q.j);
@@ -145,17 +134,11 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
     };
     // z = P^-1 r; returns r . z
     auto precondition = [&](const double* r, double* z) {
-        for (std::size_t p = 0; p < n; ++p) {
-            const double* b = &pre[6 * p];
-            const double rx = r[3 * p], ry = r[3 * p + 1], rz_ = r[3 * p + 2];
-            z[3 * p] = b[0] * rx + b[1] * ry + b[2] * rz_;
-            z[3 * p + 1] = b[1] * rx + b[3] * ry + b[4] * rz_;
-            z[3 * p + 2] = b[2] * rx + b[4] * ry + b[5] * rz_;
-        }
+        apply_symmetric_blocks(pre.data(), r, z, n);
         return sum_of_products(r, z, dim);
     };
     // the correction x = v' - v solves A x = r_0 = tau (squeeze forces at v)
-    std::vector<double> x(dim, 0.0), r(dim, 0.0), z(dim), p(dim), q(dim);
+    std::vector<double> x(dim, 0.0), r(dim, 0.0);
     for (std::size_t k = 0; k < terms.size(); ++k) {
         const SqueezeTerm& t = terms[k];
         const Vec3 f = (-tc[k] * squeeze_rate(t, vel)) * t.n;
@@ -163,53 +146,7 @@ inline SqueezeSolveResult solve_implicit_squeeze(const std::vector<SqueezeTerm>&
         if (t.j >= 0)
             add_to(r.data(), static_cast<std::size_t>(t.j), -f);
     }
-    const double r0_sq = sum_of_products(r.data(), r.data(), dim);
-    const double r0 = std::sqrt(r0_sq);
-    if (!std::isfinite(r0)) { // NaN or inf velocities: say so instead of "converged"
-        out.converged = false;
-        out.residual = r0;
-        return out;
-    }
-    if (!(r0 > 0.0)) {
-        if (correction)
-            std::fill(correction, correction + dim, 0.0);
-        return out;
-    }
-    double rn_sq = r0_sq;
-    if (correction) { // start from the guess: r = r_0 - A x
-        std::copy(correction, correction + dim, x.begin());
-        apply(x.data(), q.data());
-        for (std::size_t k = 0; k < dim; ++k)
-            r[k] -= q[k];
-        rn_sq = sum_of_products(r.data(), r.data(), dim);
-    }
-    const double stop_sq = rtol * rtol * r0_sq;
-    double rz = precondition(r.data(), z.data());
-    p = z;
-    while (rn_sq > stop_sq) {
-        if (out.iterations == max_iter) {
-            out.converged = false;
-            break;
-        }
-        ++out.iterations;
-        apply(p.data(), q.data());
-        const double alpha = rz / sum_of_products(p.data(), q.data(), dim);
-        for (std::size_t k = 0; k < dim; ++k) {
-            x[k] += alpha * p[k];
-            r[k] -= alpha * q[k];
-        }
-        rn_sq = sum_of_products(r.data(), r.data(), dim);
-        if (!std::isfinite(rn_sq)) {
-            out.converged = false;
-            break;
-        }
-        const double rz_new = precondition(r.data(), z.data());
-        const double beta = rz_new / rz;
-        rz = rz_new;
-        for (std::size_t k = 0; k < dim; ++k)
-            p[k] = z[k] + beta * p[k];
-    }
-    out.residual = std::sqrt(rn_sq) / r0;
+    out = conjugate_gradients(apply, precondition, x, r, correction, rtol, max_iter);
     for (std::size_t k = 0; k < dim; ++k)
         vel[k] += x[k];
     if (correction)

@@ -85,6 +85,10 @@ struct LubricationParams {
     // integrator that applies it implicitly (core/implicit_squeeze.hpp); the pair results
     // still report eta R_sq and n
     bool squeeze_in_force = true;
+    // false: the whole lubrication (every mode) is left out of the pair force and torques,
+    // for an integrator that applies it implicitly (core/implicit_lubrication.hpp); the
+    // pair results still report the geometry and the resistances
+    bool lubrication_in_force = true;
 };
 
 // A partner this many times larger than sphere i is treated as a plane. (The expansion

@@ -103,6 +103,8 @@ struct FastPairResult {
     Vec3 torque_i, torque_j;
     double squeeze = 0.0; // eta_f R_sq and n of a lubricated pair (see PairResult)
     Vec3 normal;
+    PairResistance resistance; // eta_f times the resistances and the levers (see PairResult)
+    double lever_i = 0.0, lever_j = 0.0;
 };
 
 // Equal to pair_interaction(r_ij, c.a_i, c.a_j, ...) to the last bit (the same operations
@@ -111,8 +113,7 @@ struct FastPairResult {
 template <bool kWithLubrication>
 inline void fast_pair(const Vec3& r_ij, const PairTypeConstants& c, const Vec3& v_i,
                       const Vec3& v_j, const Vec3& w_i, const Vec3& w_j,
-                      const LubricationParams& lub, const ContactParams& con,
-                      FastPairResult& out) {
+                      const LubricationParams& lub, const ContactParams& con, FastPairResult& out) {
     out.lubricated = false;
     out.in_contact = false;
     const double r2 = dot(r_ij, r_ij);
@@ -126,20 +127,12 @@ inline void fast_pair(const Vec3& r_ij, const PairTypeConstants& c, const Vec3& 
         out.force_contact_i = (contact_force_magnitude(con, delta, c.a_red) / r) * r_ij;
     }
     if (kWithLubrication) {
-        const PairGeometry g =
-            lubrication_geometry_scaled(r_ij, r, c.a_i, c.a_j, c.inv_sum, c.h_max_s, c.h_min_s,
-                                        lub.form, lub.overlaps);
+        const PairGeometry g = lubrication_geometry_scaled(
+            r_ij, r, c.a_i, c.a_j, c.inv_sum, c.h_max_s, c.h_min_s, lub.form, lub.overlaps);
         if (!g.active)
             return;
-        out.lubricated = true;
         const PairResistance R = pair_resistance(lub, c.coeff, c.a_i, c.a_j, g.h_eff);
-        const PairForceTorque ft = lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j,
-                                                     false, lub.squeeze_in_force);
-        out.force_hydro_i = ft.force_i;
-        out.squeeze = lub.viscosity * R.squeeze;
-        out.normal = g.n;
-        out.torque_i = ft.torque_i;
-        out.torque_j = ft.torque_j;
+        set_lubrication_result(g, R, lub, v_i, v_j, w_i, w_j, out);
     }
 }
 

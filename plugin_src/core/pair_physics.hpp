@@ -21,7 +21,37 @@ struct PairResult {
     Vec3 torque_i, torque_j;
     double squeeze = 0.0; // eta_f R_sq of a lubricated pair (the squeeze's coefficient)
     Vec3 normal;          // n = r_ij / |r_ij| of a lubricated pair
+    // of a lubricated pair: the resistances times eta_f and the levers (what an implicit
+    // integrator needs to apply the lubrication itself)
+    PairResistance resistance;
+    double lever_i = 0.0, lever_j = 0.0;
 };
+
+// The lubricated pair's part of a result (either kind): the force and torques at the
+// velocities unless the model leaves them to an implicit integrator, and what that needs.
+template <class Result>
+inline void set_lubrication_result(const PairGeometry& g, const PairResistance& R,
+                                   const LubricationParams& lub, const Vec3& v_i, const Vec3& v_j,
+                                   const Vec3& w_i, const Vec3& w_j, Result& out) {
+    out.lubricated = true;
+    if (lub.lubrication_in_force) {
+        const PairForceTorque ft =
+            lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j, false, lub.squeeze_in_force);
+        out.force_hydro_i = ft.force_i;
+        out.torque_i = ft.torque_i;
+        out.torque_j = ft.torque_j;
+    } else {
+        out.force_hydro_i = Vec3{};
+        out.torque_i = Vec3{};
+        out.torque_j = Vec3{};
+    }
+    out.squeeze = lub.viscosity * R.squeeze;
+    out.normal = g.n;
+    out.resistance = {lub.viscosity * R.squeeze, lub.viscosity * R.shear,
+                      lub.viscosity * R.coupling, lub.viscosity * R.pump};
+    out.lever_i = g.lever_i;
+    out.lever_j = g.lever_j;
+}
 
 inline PairResult pair_interaction(const Vec3& r_ij, double a_i, double a_j, const Vec3& v_i,
                                    const Vec3& v_j, const Vec3& w_i, const Vec3& w_j,
@@ -42,16 +72,10 @@ inline PairResult pair_interaction(const Vec3& r_ij, double a_i, double a_j, con
     if (with_lubrication) {
         const PairGeometry g = lubrication_geometry(r_ij, a_i, a_j, lub, r);
         if (g.active) {
-            out.lubricated = true;
-            const PairResistance R = cache ? pair_resistance(lub, cache->get(a_i, a_j), a_i, a_j, g.h_eff)
-                                           : pair_resistance(lub, a_i, a_j, g.h_eff);
-            const PairForceTorque ft = lubrication_force(g, R, lub.viscosity, v_i, v_j, w_i, w_j,
-                                                         false, lub.squeeze_in_force);
-            out.force_hydro_i = ft.force_i;
-            out.squeeze = lub.viscosity * R.squeeze;
-            out.normal = g.n;
-            out.torque_i = ft.torque_i;
-            out.torque_j = ft.torque_j;
+            const PairResistance R =
+                cache ? pair_resistance(lub, cache->get(a_i, a_j), a_i, a_j, g.h_eff)
+                      : pair_resistance(lub, a_i, a_j, g.h_eff);
+            set_lubrication_result(g, R, lub, v_i, v_j, w_i, w_j, out);
         }
     }
     return out;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "box.hpp"
+#include "core/implicit_lubrication.hpp"
 #include "core/implicit_squeeze.hpp"
 #include "core/pair_kernel.hpp"
 #include "core/pair_physics.hpp"
@@ -56,7 +57,11 @@ struct VerletSystem {
     // the squeeze damping backward-Euler in each half kick (core/implicit_squeeze.hpp)
     // instead of in the explicit pair forces; lub.squeeze_in_force must then be false
     bool implicit_squeeze = false;
-    double squeeze_rtol = 1e-6; // relative residual of its conjugate-gradient solves
+    // every lubrication mode backward-Euler in each half kick (core/implicit_lubrication.hpp),
+    // the explicit forces then contacts and drag only; lub.lubrication_in_force and
+    // wall_lub.lubrication_in_force must be false (implicit_squeeze is then unused)
+    bool implicit_lubrication = false;
+    double squeeze_rtol = 1e-6; // relative residual of the implicit kicks' conjugate gradients
     // both walls as lattices (the sp_* candidate lists are then empty and unused)
     bool lattice_walls = false;
     LatticeWall lattice[2];
@@ -99,21 +104,51 @@ struct VerletTerm {
     bool lubricated = false; // the squeeze's coefficient, normal and frame velocity
     double squeeze = 0.0, u = 0.0;
     Vec3 n;
+    // for the implicit lubrication: the resistances (times eta_f), the levers, and the
+    // partner frame's velocity (a wall particle's; a Lees-Edwards image's offset)
+    PairResistance resistance;
+    double lever_i = 0.0, lever_j = 0.0;
+    Vec3 frame;
 };
 
-// The squeeze of a lubricated pair term (j < 0: a wall particle).
-inline void add_squeeze_term(const VerletTerm& term, std::size_t i, long j,
-                             std::vector<SqueezeTerm>& out) {
-    if (!term.lubricated)
-        return;
-    SqueezeTerm t;
-    t.i = static_cast<int32_t>(i);
-    t.j = static_cast<int32_t>(j);
-    t.n = term.n;
-    t.c = term.squeeze;
-    t.u = term.u;
-    out.push_back(t);
-}
+// Where verlet_forces collects the lubricated pairs for an implicit kick (null: not).
+struct ImplicitTerms {
+    std::vector<SqueezeTerm>* squeeze = nullptr;
+    std::vector<LubricationTerm>* lubrication = nullptr;
+    bool any() const { return squeeze || lubrication; }
+    void clear() const {
+        if (squeeze)
+            squeeze->clear();
+        if (lubrication)
+            lubrication->clear();
+    }
+    // the term of a lubricated pair (j < 0: a wall particle)
+    void add(const VerletTerm& term, std::size_t i, long j) const {
+        if (!term.lubricated)
+            return;
+        if (squeeze) {
+            SqueezeTerm t;
+            t.i = static_cast<int32_t>(i);
+            t.j = static_cast<int32_t>(j);
+            t.n = term.n;
+            t.c = term.squeeze;
+            t.u = term.u;
+            squeeze->push_back(t);
+        }
+        if (lubrication) {
+            LubricationTerm t;
+            t.i = static_cast<int32_t>(i);
+            t.j = static_cast<int32_t>(j);
+            t.g.active = true;
+            t.g.n = term.n;
+            t.g.lever_i = term.lever_i;
+            t.g.lever_j = term.lever_j;
+            t.R = term.resistance;
+            t.u = term.frame;
+            lubrication->push_back(t);
+        }
+    }
+};
 
 // The term of a sphere pair from its result, with the arithmetic of the core's
 // f = hydro + contact (contact and hydro are zero where their flags are not set).
@@ -122,6 +157,10 @@ template <bool kFast> inline void verlet_term(const FastPairResult& res, VerletT
     if (res.lubricated) {
         out.squeeze = res.squeeze;
         out.n = res.normal;
+        out.resistance = res.resistance;
+        out.lever_i = res.lever_i;
+        out.lever_j = res.lever_j;
+        out.frame = Vec3{};
     }
     if constexpr (kFast) {
         out.has_force = res.lubricated || res.in_contact;
@@ -201,7 +240,7 @@ inline void visit_lattice_partners(const LatticeWall& wall, double u, const Box&
 inline void verlet_forces(const VerletSystem& s, const double* vel, const double* omg, double t,
                           double t0, double* force, double* torque,
                           const PairTypeTable* table = nullptr, int threads = 1,
-                          std::vector<SqueezeTerm>* squeeze = nullptr) {
+                          const ImplicitTerms& implicit = {}) {
     const Box box = box_at(s, t);
     const WallState w = walls_at(s, t), w0 = walls_at(s, t0);
     const double rate = s.protocol.rate(t);
@@ -223,6 +262,10 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
             out.squeeze = res.squeeze;
             out.n = res.normal;
             out.u = res.normal.x * vp.x; // the wall particle's approach
+            out.resistance = res.resistance;
+            out.lever_i = res.lever_i;
+            out.lever_j = res.lever_j;
+            out.frame = vp;
         }
     };
     // the term of wall pair k (sphere sp_i[k] and wall particle sp_k[k])
@@ -272,11 +315,12 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
     };
     // a sphere pair's frame velocity: j's image moves with the flow at its image
     auto image_rate = [&](int crossings, VerletTerm& term) {
-        if (term.lubricated)
+        if (term.lubricated) {
             term.u = term.n.x * static_cast<double>(crossings) * box.velocity_jump;
+            term.frame = Vec3{static_cast<double>(crossings) * box.velocity_jump, 0.0, 0.0};
+        }
     };
-    if (squeeze)
-        squeeze->clear();
+    implicit.clear();
     // isolated-sphere drag relative to the imposed flow
     auto drag = [&](std::size_t i) {
         const double y = s.pos[3 * i + 1];
@@ -303,23 +347,21 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 eval(k, res, r_ij);
                 verlet_term<kFast>(res, term);
                 add_verlet_term(term, s.ss_i[k], s.ss_j[k], force, torque, AllParticles{});
-                if (squeeze) {
+                if (implicit.any()) {
                     image_rate(eval.crossings, term);
-                    add_squeeze_term(term, s.ss_i[k], s.ss_j[k], *squeeze);
+                    implicit.add(term, s.ss_i[k], s.ss_j[k]);
                 }
             }
             for (std::size_t k = 0; k < s.n_sp; ++k) {
                 wall_term(k, eval.cache, term);
                 add_verlet_term(term, s.sp_i[k], -1, force, torque, AllParticles{});
-                if (squeeze)
-                    add_squeeze_term(term, s.sp_i[k], -1, *squeeze);
+                implicit.add(term, s.sp_i[k], -1);
             }
             if (s.lattice_walls)
                 for (std::size_t i = 0; i < s.n; ++i)
                     lattice_terms(i, eval.cache, [&](const VerletTerm& t) {
                         add_verlet_term(t, i, -1, force, torque, AllParticles{});
-                        if (squeeze)
-                            add_squeeze_term(t, i, -1, *squeeze);
+                        implicit.add(t, i, -1);
                     });
             for (std::size_t i = 0; i < s.n; ++i)
                 drag(i);
@@ -340,14 +382,15 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 }
             }
         });
-        if (squeeze) // in term order, as the serial loop
+        if (implicit.any()) // in term order, as the serial loop
             for (std::size_t k = 0; k < n_terms; ++k)
-                add_squeeze_term(terms[k], k < s.n_ss ? s.ss_i[k] : s.sp_i[k - s.n_ss],
-                                 k < s.n_ss ? static_cast<long>(s.ss_j[k]) : -1L, *squeeze);
+                implicit.add(terms[k], k < s.n_ss ? s.ss_i[k] : s.sp_i[k - s.n_ss],
+                             k < s.n_ss ? static_cast<long>(s.ss_j[k]) : -1L);
         const std::size_t parts = static_cast<std::size_t>(threads);
-        // the lattice walls' squeeze terms of each part, appended in part (= sphere) order
-        std::vector<std::vector<SqueezeTerm>> lattice_squeeze(squeeze && s.lattice_walls ? parts
-                                                                                         : 0);
+        // the lattice walls' implicit terms of each part, appended in part (= sphere) order
+        const std::size_t lattice_parts = implicit.any() && s.lattice_walls ? parts : 0;
+        std::vector<std::vector<SqueezeTerm>> lattice_squeeze(lattice_parts);
+        std::vector<std::vector<LubricationTerm>> lattice_lubrication(lattice_parts);
         parallel_tasks(parts, threads, [&](std::size_t part) {
             const ParticleRange own{part_begin(s.n, parts, part), part_begin(s.n, parts, part + 1)};
             std::fill(force + 3 * own.lo, force + 3 * own.hi, 0.0);
@@ -364,15 +407,25 @@ inline void verlet_forces(const VerletSystem& s, const double* vel, const double
                 for (std::size_t i = own.lo; i < own.hi; ++i)
                     lattice_terms(i, cache, [&](const VerletTerm& t) {
                         add_verlet_term(t, i, -1, force, torque, own);
-                        if (!lattice_squeeze.empty())
-                            add_squeeze_term(t, i, -1, lattice_squeeze[part]);
+                        if (lattice_parts)
+                            ImplicitTerms{implicit.squeeze ? &lattice_squeeze[part] : nullptr,
+                                          implicit.lubrication ? &lattice_lubrication[part]
+                                                               : nullptr}
+                                .add(t, i, -1);
                     });
             }
             for (std::size_t i = own.lo; i < own.hi; ++i)
                 drag(i);
         });
-        for (const auto& part_terms : lattice_squeeze)
-            squeeze->insert(squeeze->end(), part_terms.begin(), part_terms.end());
+        for (std::size_t part = 0; part < lattice_parts; ++part) {
+            if (implicit.squeeze)
+                implicit.squeeze->insert(implicit.squeeze->end(), lattice_squeeze[part].begin(),
+                                         lattice_squeeze[part].end());
+            if (implicit.lubrication)
+                implicit.lubrication->insert(implicit.lubrication->end(),
+                                             lattice_lubrication[part].begin(),
+                                             lattice_lubrication[part].end());
+        }
     });
 }
 
@@ -383,6 +436,17 @@ struct VerletRunStats {
     int squeeze_max_iterations = 0;
 };
 
+// Books a kick's iterations; throws if its solve failed.
+inline void count_implicit_kick(const ConjugateGradientResult& r, const char* what,
+                                VerletRunStats& stats) {
+    if (!r.converged)
+        throw std::runtime_error(std::string(what) + ": conjugate gradients did not converge (" +
+                                 std::to_string(r.iterations) + " iterations, residual " +
+                                 std::to_string(r.residual) + "); lower integrator.safety");
+    stats.squeeze_iterations += r.iterations;
+    stats.squeeze_max_iterations = std::max(stats.squeeze_max_iterations, r.iterations);
+}
+
 // Backward-Euler squeeze over a kick of length tau (throws if the solve fails).
 // correction: the previous kick's v' - v (the first guess), replaced by this one's.
 inline void implicit_squeeze_kick(const VerletSystem& s, const std::vector<SqueezeTerm>& terms,
@@ -390,12 +454,17 @@ inline void implicit_squeeze_kick(const VerletSystem& s, const std::vector<Squee
                                   VerletRunStats& stats) {
     const SqueezeSolveResult r = solve_implicit_squeeze(terms, s.inv_mass, s.n, tau, vel,
                                                         s.squeeze_rtol, 1000, correction.data());
-    if (!r.converged)
-        throw std::runtime_error("implicit squeeze: conjugate gradients did not converge (" +
-                                 std::to_string(r.iterations) + " iterations, residual " +
-                                 std::to_string(r.residual) + "); lower integrator.safety");
-    stats.squeeze_iterations += r.iterations;
-    stats.squeeze_max_iterations = std::max(stats.squeeze_max_iterations, r.iterations);
+    count_implicit_kick(r, "implicit squeeze", stats);
+}
+
+// Backward-Euler lubrication (every mode) over a kick, on vel and omg, with the operator
+// of the current positions. correction: the previous kick's U' - U (6 per sphere),
+// replaced by this one's.
+inline void implicit_lubrication_kick(const VerletSystem& s, const ImplicitLubrication& op,
+                                      double* vel, double* omg, std::vector<double>& correction,
+                                      VerletRunStats& stats) {
+    const LubricationSolveResult r = op.solve(vel, omg, s.squeeze_rtol, 2000, correction.data());
+    count_implicit_kick(r, "implicit lubrication", stats);
 }
 
 // Up to n_steps steps of size dt from time t0. threads: for the force loop (the result
@@ -414,11 +483,31 @@ inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_s
     const WallState wall0 = walls_at(s, t0);
     const PairTypeTable table(s.radius, s.n, s.lub, s.lubricate);
     VerletRunStats stats;
-    std::vector<SqueezeTerm> squeeze; // of the current positions (implicit squeeze only)
-    std::vector<SqueezeTerm>* sq = s.implicit_squeeze ? &squeeze : nullptr;
-    std::vector<double> correction(sq ? 3 * s.n : 0, 0.0);
-    if (sq)
-        verlet_forces(s, s.vel, s.omg, t0, t0, s.force, s.torque, &table, threads, sq);
+    // the implicit kicks' terms, of the current positions
+    std::vector<SqueezeTerm> squeeze;
+    std::vector<LubricationTerm> lubrication;
+    ImplicitTerms implicit;
+    if (s.implicit_lubrication)
+        implicit.lubrication = &lubrication;
+    else if (s.implicit_squeeze)
+        implicit.squeeze = &squeeze;
+    std::vector<double> correction(s.implicit_lubrication ? 6 * s.n : 3 * s.n, 0.0);
+    ImplicitLubrication lubrication_op; // of the current positions: serves two kicks
+    // the forces at positions (and the implicit lubrication's operator there)
+    auto forces = [&](const double* vel, const double* omg, double t) {
+        verlet_forces(s, vel, omg, t, t0, s.force, s.torque, &table, threads, implicit);
+        if (implicit.lubrication)
+            lubrication_op.prepare(lubrication, s.inv_mass, s.inv_inertia, s.n, 0.5 * dt);
+    };
+    // the kick after each half kick of velocity Verlet (none where all is explicit)
+    auto implicit_kick = [&](double* vel, double* omg) {
+        if (implicit.lubrication)
+            implicit_lubrication_kick(s, lubrication_op, vel, omg, correction, stats);
+        else if (implicit.squeeze)
+            implicit_squeeze_kick(s, squeeze, 0.5 * dt, vel, correction, stats);
+    };
+    if (implicit.any())
+        forces(s.vel, s.omg, t0);
     double t = t0;
     long step = 0;
     for (; step < n_steps; ++step) {
@@ -426,8 +515,7 @@ inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_s
             v_half[q] = s.vel[q] + 0.5 * dt * s.force[q] * s.inv_mass[q / 3];
             w_half[q] = s.omg[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[q / 3];
         }
-        if (sq)
-            implicit_squeeze_kick(s, squeeze, 0.5 * dt, v_half.data(), correction, stats);
+        implicit_kick(v_half.data(), w_half.data());
         double longest = 0.0;
         for (std::size_t i = 0; i < s.n; ++i) {
             for (int d = 0; d < 3; ++d) {
@@ -453,14 +541,6 @@ inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_s
                 }
             }
         }
-        verlet_forces(s, v_half.data(), w_half.data(), t, t0, s.force, s.torque, &table, threads,
-                      sq);
-        for (std::size_t q = 0; q < 3 * s.n; ++q) {
-            s.vel[q] = v_half[q] + 0.5 * dt * s.force[q] * s.inv_mass[q / 3];
-            s.omg[q] = w_half[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[q / 3];
-        }
-        if (sq)
-            implicit_squeeze_kick(s, squeeze, 0.5 * dt, s.vel, correction, stats);
         // stop while the lists are still valid (same criterion as the Python engine)
         const WallState w = walls_at(s, t);
         const double wall_moved =
@@ -471,7 +551,15 @@ inline VerletRunStats verlet_run(VerletSystem& s, double t0, double dt, long n_s
             shift = 0.0;
         // (lattice walls need no candidate list: their motion does not age the lists)
         const double partners_moved = s.lattice_walls ? 0.0 : wall_moved;
-        if (2.0 * std::sqrt(longest) + std::max(partners_moved, shift) >= 0.9 * skin) {
+        const bool lists_aged =
+            2.0 * std::sqrt(longest) + std::max(partners_moved, shift) >= 0.9 * skin;
+        forces(v_half.data(), w_half.data(), t);
+        for (std::size_t q = 0; q < 3 * s.n; ++q) {
+            s.vel[q] = v_half[q] + 0.5 * dt * s.force[q] * s.inv_mass[q / 3];
+            s.omg[q] = w_half[q] + 0.5 * dt * s.torque[q] * s.inv_inertia[q / 3];
+        }
+        implicit_kick(s.vel, s.omg);
+        if (lists_aged) {
             ++step;
             break;
         }

@@ -3,13 +3,16 @@
 // checks the arguments; the checks here keep bad input from crashing the interpreter.
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 
 #include "checks.hpp"
+#include "core/implicit_lubrication.hpp"
 #include "dynamics.hpp"
 
 namespace nb = nanobind;
@@ -24,6 +27,7 @@ using confsusp::bindings::make_box;
 namespace {
 
 using Mut2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Mut1 = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using Side1 = nb::ndarray<const int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 void check_pairs(const Index1& a, const Index1& b, std::size_t na, std::size_t nb_,
@@ -48,7 +52,8 @@ void register_dynamics(nb::module_& m) {
            bool overlaps, bool lubricate, bool lubricate_walls, int law, double stiffness, int kind,
            double Lx, double Ly, double Lz, bool bulk, bool both_walls_move, double H, double y0,
            double y1, bool oscillatory, double gamma0, double omega, double t0, double dt,
-           long n_steps, double skin, bool implicit_squeeze, double squeeze_rtol, Array2 lattice) {
+           long n_steps, double skin, bool implicit_squeeze, double squeeze_rtol, Array2 lattice,
+           bool implicit_lubrication) {
             const std::size_t n = radius.shape(0), np_ = partner_radius.shape(0);
             for (auto* a : {&pos, &vel, &omg, &force, &torque})
                 check_shape_n3(a->shape(0), a->shape(1), n, "state");
@@ -80,8 +85,10 @@ void register_dynamics(nb::module_& m) {
                      static_cast<LubricationForm>(form),
                      overlaps,
                      !implicit_squeeze};
+            s.lub.lubrication_in_force = !implicit_lubrication;
             s.wall_lub = s.lub;
             s.implicit_squeeze = implicit_squeeze;
+            s.implicit_lubrication = implicit_lubrication;
             if (!(squeeze_rtol > 0.0 && squeeze_rtol < 1.0))
                 throw std::invalid_argument("verlet_run: squeeze_rtol must lie in (0, 1)");
             s.squeeze_rtol = squeeze_rtol;
@@ -122,7 +129,9 @@ void register_dynamics(nb::module_& m) {
                                   stats.squeeze_max_iterations);
         },
         "Velocity-Verlet steps of the inertial integrator (see plugin_src/embedded/dynamics.hpp);\n"
-        "returns (steps, conjugate-gradient iterations of the implicit squeeze, their maximum).");
+        "returns (steps, conjugate-gradient iterations of the implicit kicks, their maximum).\n"
+        "implicit_squeeze: the squeeze backward-Euler; implicit_lubrication: every lubrication\n"
+        "mode (then implicit_squeeze only says that the squeeze is out of the explicit force).");
 
     m.def(
         "implicit_squeeze_solve",
@@ -150,4 +159,58 @@ void register_dynamics(nb::module_& m) {
         "tau"_a, "vel"_a, "rtol"_a,
         "One backward-Euler squeeze kick (plugin_src/core/implicit_squeeze.hpp), in place on vel;\n"
         "term_j < 0: a partner of prescribed velocity. Returns (iterations, residual, converged).");
+
+    m.def(
+        "implicit_lubrication_solve",
+        [](Index1 term_i, Index1 term_j, Array2 normal, Array2 levers, Array2 resistances,
+           Array2 frame_velocity, Array1 inv_mass, Array1 inv_inertia, double tau, Mut2 vel,
+           Mut2 omg, double rtol, int max_iter, std::optional<Mut1> correction) {
+            const std::size_t n = inv_mass.shape(0), k = term_i.shape(0);
+            if (correction && correction->shape(0) != 6 * n)
+                throw std::invalid_argument(
+                    "implicit_lubrication_solve: correction: 6 per sphere (v, w)");
+            check_shape_n3(vel.shape(0), vel.shape(1), n, "vel");
+            check_shape_n3(omg.shape(0), omg.shape(1), n, "omg");
+            check_shape_n3(normal.shape(0), normal.shape(1), k, "normal");
+            check_shape_n3(frame_velocity.shape(0), frame_velocity.shape(1), k, "frame_velocity");
+            if (inv_inertia.shape(0) != n)
+                throw std::invalid_argument(
+                    "implicit_lubrication_solve: inv_inertia: one per sphere");
+            if (term_j.shape(0) != k || levers.shape(0) != k || levers.shape(1) != 2 ||
+                resistances.shape(0) != k || resistances.shape(1) != 4)
+                throw std::invalid_argument(
+                    "implicit_lubrication_solve: term_j (K,), levers (K, 2), resistances (K, 4)");
+            std::vector<LubricationTerm> terms(k);
+            for (std::size_t t = 0; t < k; ++t) {
+                const int32_t i = term_i.data()[t], j = term_j.data()[t];
+                if (i < 0 || static_cast<std::size_t>(i) >= n || j >= static_cast<int32_t>(n) ||
+                    j == i)
+                    throw std::invalid_argument(
+                        "implicit_lubrication_solve: term index out of range");
+                LubricationTerm& term = terms[t];
+                term.i = i, term.j = j;
+                term.g.active = true;
+                term.g.n = Vec3{normal(t, 0), normal(t, 1), normal(t, 2)};
+                term.g.lever_i = levers(t, 0), term.g.lever_j = levers(t, 1);
+                term.R = {resistances(t, 0), resistances(t, 1), resistances(t, 2),
+                          resistances(t, 3)};
+                term.u = Vec3{frame_velocity(t, 0), frame_velocity(t, 1), frame_velocity(t, 2)};
+            }
+            LubricationSolveResult r;
+            {
+                nb::gil_scoped_release release;
+                r = solve_implicit_lubrication(terms, inv_mass.data(), inv_inertia.data(), n, tau,
+                                               vel.data(), omg.data(), rtol, max_iter,
+                                               correction ? correction->data() : nullptr);
+            }
+            return nb::make_tuple(r.iterations, r.residual, r.converged);
+        },
+        "term_i"_a, "term_j"_a, "normal"_a, "levers"_a, "resistances"_a, "frame_velocity"_a,
+        "inv_mass"_a, "inv_inertia"_a, "tau"_a, "vel"_a, "omg"_a, "rtol"_a = 1e-6,
+        "max_iter"_a = 1000, "correction"_a = nb::none(),
+        "One backward-Euler kick of the whole pair lubrication\n"
+        "(plugin_src/core/implicit_lubrication.hpp), in place on vel and omg; levers (l_i, l_j),\n"
+        "resistances (R_sq, R_sh, R_c, R_pu) times the viscosity; term_j < 0: a partner of\n"
+        "prescribed velocity frame_velocity, not rotating. Returns (iterations, residual,\n"
+        "converged). correction (6N, or None): in, a guess of U' - U; out, U' - U.");
 }

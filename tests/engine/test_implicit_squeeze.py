@@ -38,7 +38,7 @@ def two_sphere_step(h0, approach, dt, mass, rtol=1e-14):
         none3, none1, idx(), idx(0), idx(1), idx(), idx(),
         1.0, 0.002, 0.1, 0, 0, True, True, False, 0, 1e4,
         1, 40.0, 40.0, 40.0, True, False, 1.0, 0.0, 1.0, True, 0.0, 1.0,
-        0.0, dt, 1, 0.5, True, rtol, np.zeros((0, 7)),
+        0.0, dt, 1, 0.5, True, rtol, np.zeros((0, 7)), False,
     )  # fmt: skip
     return out, pos, vel
 
@@ -212,14 +212,16 @@ def test_state_point_and_command_line():
         spec_from_args(build_parser().parse_args(["shear", "--squeeze", "implicit"]))
 
 
-def test_interrupted_implicit_run_resumes_to_the_same_result(tmp_path):
-    # each C++ call starts from the state alone (forces and squeeze terms re-evaluated),
-    # so a run resumed from its checkpoint repeats the uninterrupted one
+@pytest.mark.parametrize("lubrication", ["explicit", "implicit"])  # the squeeze, or all of it
+def test_interrupted_implicit_run_resumes_to_the_same_result(tmp_path, lubrication):
+    # each C++ call starts from the state alone (forces and implicit terms re-evaluated, a
+    # zero first guess), so a run resumed from its checkpoint repeats the uninterrupted one
     from hoomd_confsusp.models import OscillatoryShear
     from hoomd_confsusp.shear import _read_log, run_shear
 
     spec = dataclasses.replace(
-        bulk_spec("implicit", L=5.0), protocol=OscillatoryShear(cycles=1.0),
+        bulk_spec("implicit", L=5.0, lubrication=lubrication),
+        protocol=OscillatoryShear(cycles=1.0),
         samples_per_cycle=24, frames_per_cycle=2,
     )  # fmt: skip
     straight = run_shear(spec, tmp_path / "a", progress=False)

@@ -105,5 +105,5 @@ def test_lattice_rows_must_tile_the_box():
             z1, z1, np.zeros((0, 3)), np.zeros(0), idx(), idx(), idx(), idx(), idx(),
             1.0, 0.002, 0.1, 0, 0, True, True, True, 0, 1e4,
             0, 8.0, 4.0, 8.0, False, False, 4.0, -2.0, 2.0, True, 1.0, 1.0,
-            0.0, 1e-4, 1, 0.5, False, 1e-6, bad,
+            0.0, 1e-4, 1, 0.5, False, 1e-6, bad, False,
         )  # fmt: skip
