@@ -75,12 +75,14 @@ def _sweep(
     return out
 
 
-def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
+def seed_study(replicas: int = 3, lubrication: str = "explicit") -> list[ShearCellSpec]:
     """The seed paper's full lubrication-repulsion study (cluster-sized).
 
     Args:
         replicas: independent initial configurations per state point (the seed does not
             say; 3 gives an error bar from the spread between replicas).
+        lubrication: ``"implicit"`` takes the whole pair lubrication implicitly as well
+            (``Inertial(lubrication="implicit")``; the ``seed_all_implicit`` preset).
 
     The model is the seed's: inertial, St = 0.01, pair forces only (no one-body drag,
     which the seed does not mention and which doubles the confined pair stress; see
@@ -100,7 +102,8 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
     base = ShearCellSpec(
         gap=4.0, phi=0.52, Lx=60.0, Lz=60.0, wall=SEED_WALL,
         protocol=OscillatoryShear(gamma0=1.0, cycles=10, analysed_cycles=1),
-        integrator=Inertial(stokes_number=0.01, self_drag=0.0, squeeze="implicit"),
+        integrator=Inertial(stokes_number=0.01, self_drag=0.0, squeeze="implicit",
+                            lubrication=lubrication),
         frames_per_cycle=10, samples_per_cycle=200,
     )  # fmt: skip
     bulk = {"Lx": 20.0, "Lz": 20.0}
@@ -109,6 +112,19 @@ def seed_study(replicas: int = 3) -> list[ShearCellSpec]:
     for r in (1, 3):
         specs += _sweep(base, SEED_GAPS_COARSE, replicas, bulk, species=seed_bidisperse(r))
     return specs
+
+
+def seed_all_implicit_study(replicas: int = 3) -> list[ShearCellSpec]:
+    """The seed's study with the whole pair lubrication implicit (2.3 times cheaper).
+
+    The state points of :func:`seed_study` with ``Inertial(squeeze="implicit",
+    lubrication="implicit")``: every lubrication mode backward-Euler in each half kick, a
+    step 21 times the implicit squeeze's, 2.3 times less CPU per unit strain on the
+    seed's 60a cell (docs/benchmarks.md, "All lubrication implicit"; in bulk the stresses
+    agree with the implicit squeeze's within 1-2.5 %, 1-2 standard errors). New ids: its
+    jobs are not the ``seed`` preset's, so a project can hold both and compare them.
+    """
+    return seed_study(replicas, lubrication="implicit")
 
 
 def reduced_study(
@@ -371,8 +387,8 @@ MEDIUM_STOKESIAN = StokesianSettings(
     method="matrix_free",
 )  # fmt: skip
 
-STOKESIAN_PRESETS = {"seed": SEED_STOKESIAN, "medium": MEDIUM_STOKESIAN,
-                     "reduced": REDUCED_STOKESIAN}  # fmt: skip
+STOKESIAN_PRESETS = {"seed": SEED_STOKESIAN, "seed_all_implicit": SEED_STOKESIAN,
+                     "medium": MEDIUM_STOKESIAN, "reduced": REDUCED_STOKESIAN}  # fmt: skip
 
 
 def stokesian_settings(preset: str = "reduced", **overrides) -> StokesianSettings:
@@ -395,6 +411,7 @@ def stokesian_settings(preset: str = "reduced", **overrides) -> StokesianSetting
 
 PRESETS: dict[str, Callable[..., list[ShearCellSpec]]] = {
     "seed": seed_study,
+    "seed_all_implicit": seed_all_implicit_study,
     "medium": medium_study,
     "medium_smooth_walls": medium_smooth_walls,
     "reduced": reduced_study,

@@ -45,6 +45,17 @@ def test_seed_preset_covers_the_papers_study():
     assert sum(s.bulk for s in specs) == 4
 
 
+def test_seed_all_implicit_preset_is_the_seed_study_with_the_whole_lubrication_implicit():
+    seed = presets.get_preset("seed", replicas=1)
+    fast = presets.get_preset("seed_all_implicit", replicas=1)
+    assert len(fast) == len(seed)
+    for a, b in zip(seed, fast, strict=True):
+        assert (b.integrator.squeeze, b.integrator.lubrication) == ("implicit", "implicit")
+        assert dataclasses.replace(b, integrator=a.integrator) == a  # nothing else differs
+    assert {json_key(s) for s in seed}.isdisjoint(json_key(s) for s in fast)  # new ids
+    assert presets.stokesian_settings("seed_all_implicit") == presets.stokesian_settings("seed")
+
+
 def test_replicas_multiply_and_differ_in_seed():
     one = presets.get_preset("reduced", replicas=1)
     two = presets.get_preset("reduced", replicas=2)
