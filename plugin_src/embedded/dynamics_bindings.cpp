@@ -136,9 +136,11 @@ void register_dynamics(nb::module_& m) {
     m.def(
         "implicit_squeeze_solve",
         [](Index1 term_i, Index1 term_j, Array2 normal, Array1 resistance, Array1 frame_velocity,
-           Array1 inv_mass, double tau, Mut2 vel, double rtol) {
+           Array1 inv_mass, double tau, Mut2 vel, double rtol, std::optional<Mut1> correction) {
             const std::size_t n = inv_mass.shape(0), k = term_i.shape(0);
             check_shape_n3(vel.shape(0), vel.shape(1), n, "vel");
+            if (correction && correction->shape(0) != 3 * n)
+                throw std::invalid_argument("implicit_squeeze_solve: correction: 3 per sphere");
             check_shape_n3(normal.shape(0), normal.shape(1), k, "normal");
             if (term_j.shape(0) != k || resistance.shape(0) != k || frame_velocity.shape(0) != k)
                 throw std::invalid_argument("implicit_squeeze_solve: term arrays differ in length");
@@ -152,13 +154,15 @@ void register_dynamics(nb::module_& m) {
                             resistance.data()[t], frame_velocity.data()[t]};
             }
             const SqueezeSolveResult r =
-                solve_implicit_squeeze(terms, inv_mass.data(), n, tau, vel.data(), rtol, 1000);
+                solve_implicit_squeeze(terms, inv_mass.data(), n, tau, vel.data(), rtol, 1000,
+                                       correction ? correction->data() : nullptr);
             return nb::make_tuple(r.iterations, r.residual, r.converged);
         },
         "term_i"_a, "term_j"_a, "normal"_a, "resistance"_a, "frame_velocity"_a, "inv_mass"_a,
-        "tau"_a, "vel"_a, "rtol"_a,
+        "tau"_a, "vel"_a, "rtol"_a, "correction"_a = nb::none(),
         "One backward-Euler squeeze kick (plugin_src/core/implicit_squeeze.hpp), in place on vel;\n"
-        "term_j < 0: a partner of prescribed velocity. Returns (iterations, residual, converged).");
+        "term_j < 0: a partner of prescribed velocity. Returns (iterations, residual, converged).\n"
+        "correction (3N, or None): in, a guess of v' - v; out, v' - v.");
 
     m.def(
         "implicit_lubrication_solve",

@@ -318,3 +318,32 @@ def test_command_line_takes_the_whole_lubrication_implicitly():
     assert (integ.squeeze, integ.lubrication) == ("implicit", "implicit")
     with pytest.raises(ValueError, match="--squeeze: only for --integrator inertial"):
         spec_from_args(build_parser().parse_args(["shear", "--squeeze", "all"]))
+
+
+def test_a_converged_correction_as_the_first_guess_needs_no_iteration():
+    # the kicks warm-start from the previous kick's correction (both solvers' bindings take it)
+    rng = np.random.default_rng(2)
+    n = 12
+    radius, terms = network(rng, n, 30)
+    mass = 0.01 * radius**3
+    inertia = 0.4 * mass * radius**2
+    vel, omg = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    arrays = term_arrays(terms, 1.0)
+    correction = np.zeros(6 * n)
+    v1, w1 = vel.copy(), omg.copy()
+    its, _, _ = _core.implicit_lubrication_solve(*arrays, 1 / mass, 1 / inertia, 0.01, v1, w1,
+                                                 1e-10, 1000, correction)  # fmt: skip
+    assert its > 1
+    np.testing.assert_allclose(correction, np.column_stack([v1 - vel, w1 - omg]).ravel())
+    v2, w2 = vel.copy(), omg.copy()
+    its, _, _ = _core.implicit_lubrication_solve(*arrays, 1 / mass, 1 / inertia, 0.01, v2, w2,
+                                                 1e-8, 1000, correction)  # fmt: skip
+    assert its == 0 and np.array_equal(v2, v1) and np.array_equal(w2, w1)
+    ti, tj, normal, _, res, frame = arrays
+    squeeze_correction = np.zeros(3 * n)
+    args = (ti, tj, normal, res[:, 0].copy(), (normal * frame).sum(1), 1 / mass, 0.01)
+    v3 = vel.copy()
+    assert _core.implicit_squeeze_solve(*args, v3, 1e-10, squeeze_correction)[0] > 1
+    v4 = vel.copy()
+    assert _core.implicit_squeeze_solve(*args, v4, 1e-8, squeeze_correction)[0] == 0
+    np.testing.assert_array_equal(v4, v3)
