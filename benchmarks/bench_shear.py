@@ -14,6 +14,10 @@ one thread. Cases (``--case``):
 * ``inertial_confined``: the same at H/2a = 5 between the seed's walls of fixed
   0.1-diameter particles.
 
+``--spec FILE`` times the cell of a state point instead (a job's ``spec.json``, for
+instance the seed study's 60a cell), with each ``--squeeze`` scheme where its integrator
+is inertial.
+
 ``--squeeze explicit implicit all`` times the inertial cases with the schemes of
 :class:`~hoomd_confsusp.models.Inertial`: the seed's velocity Verlet, the squeeze
 implicit (``squeeze="implicit"``) and every lubrication mode implicit
@@ -30,6 +34,8 @@ Run:  OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_shear.py 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import time
 
 from _common import machine, peak_memory_mib, print_table
@@ -38,6 +44,18 @@ from hoomd_confsusp.lubrication import LubricationModel
 from hoomd_confsusp.models import Inertial, Overdamped, ShearCellSpec, Species, SteadyShear
 from hoomd_confsusp.packing import box_for_volume_fraction
 from hoomd_confsusp.shear import ShearCell
+
+
+def with_scheme(spec: ShearCellSpec, squeeze: str) -> ShearCellSpec:
+    """``spec`` with an inertial integrator's scheme set (explicit, implicit or all)."""
+    if not isinstance(spec.integrator, Inertial):
+        return spec
+    integ = dataclasses.replace(
+        spec.integrator,
+        squeeze="explicit" if squeeze == "explicit" else "implicit",
+        lubrication="implicit" if squeeze == "all" else "explicit",
+    )
+    return dataclasses.replace(spec, integrator=integ)
 
 
 def spec_for(case: str, n: int, phi: float, solver: str, tolerance: float = 1e-8,
@@ -91,6 +109,8 @@ def main() -> None:
                         choices=["reference", "seed", "confined", "inertial",
                                  "inertial_confined"])  # fmt: skip
     parser.add_argument("--sizes", type=int, nargs="+", default=[500, 1000, 2000])
+    parser.add_argument("--spec", default=None,
+                        help="time the cell of this spec.json (a job's) instead")  # fmt: skip
     parser.add_argument("--phi", type=float, default=0.50)
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument(
@@ -111,10 +131,15 @@ def main() -> None:
     )
     args = parser.parse_args()
     rows = []
-    schemes = args.squeeze if args.case.startswith("inertial") else ["-"]
-    for n, squeeze in [(n, q) for n in args.sizes for q in schemes]:
-        spec = spec_for(args.case, n, args.phi, args.solver, args.tolerance,
-                        squeeze if squeeze != "-" else "explicit")  # fmt: skip
+    schemes = args.squeeze if args.case.startswith("inertial") or args.spec else ["-"]
+    sizes = [None] if args.spec else args.sizes
+    for n, squeeze in [(n, q) for n in sizes for q in schemes]:
+        if args.spec:
+            with open(args.spec) as f:
+                spec = with_scheme(ShearCellSpec.from_dict(json.load(f)), squeeze)
+        else:
+            spec = spec_for(args.case, n, args.phi, args.solver, args.tolerance,
+                            squeeze if squeeze != "-" else "explicit")  # fmt: skip
         sim = ShearCell(spec)
         sim.advance(1e6, max_steps=5)  # warm up: leave the initial packing, fill caches
         step0, t0_sim = sim.step, sim.time
@@ -127,7 +152,8 @@ def main() -> None:
         ms = wall / steps * 1e3
         per_strain = steps / strain if strain > 0 else float("nan")
         kicks = (getattr(sim, "squeeze_iterations", 0) - iters0) / (2 * steps)
-        rows.append([sim.n, args.case, squeeze, f"{ms:.3g}", f"{per_strain:.0f}",
+        rows.append([sim.n, "spec" if args.spec else args.case, squeeze, f"{ms:.3g}",
+                     f"{per_strain:.0f}",
                      f"{ms * per_strain / 1e3:.3g}", f"{kicks:.1f}" if kicks else "-",
                      f"{peak_memory_mib():.0f}"])  # fmt: skip
     print_table(["N", "case", "squeeze", "ms/step", "steps/strain", "s/strain",

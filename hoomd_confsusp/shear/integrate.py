@@ -31,12 +31,11 @@ class Integration:
     #: momentum balance of each kick, relative to the squeeze impulses it removes).
     SQUEEZE_RTOL = 1e-6
     #: The same for the kicks of the whole lubrication (``Inertial(lubrication="implicit")``).
-    #: Bulk phi = 0.50, St = 0.01, N = 200, two packings, 40 strains each
+    #: Bulk phi = 0.50, St = 0.01, N = 200, three packings, 40 strains each
     #: (docs/benchmarks.md, "All lubrication implicit"): against the implicit squeeze the
-    #: hydrodynamic stress is 2.5 +- 1.5 % lower at 1e-4 and 1.2 +- 1.5 % at 1e-6, the
-    #: contact stress within 1 %; 1e-4 takes 15 iterations per kick where 1e-6 takes 43
-    #: (on the seed's 60a cell 42 against 74).
-    LUBRICATION_RTOL = 1e-4
+    #: hydrodynamic stress is 1.5 +- 0.9 % lower at 1e-6 and 3.0 +- 1.1 % at 1e-4 (which
+    #: takes 15 iterations per kick instead of 43); the contact stress agrees within 1 %.
+    LUBRICATION_RTOL = 1e-6
     #: With the squeeze implicit, the explicit sliding and rolling rate of a sphere is this
     #: many times that of its stiffest pair: those resistances grow only like ln(1/xi), so
     #: every neighbour in range adds nearly as much as the closest. Measured (phi = 0.52,
