@@ -33,8 +33,9 @@ class Integration:
     #: The same for the kicks of the whole lubrication (``Inertial(lubrication="implicit")``).
     #: Bulk phi = 0.50, St = 0.01, N = 200, three packings, 40 strains each
     #: (docs/benchmarks.md, "All lubrication implicit"): against the implicit squeeze the
-    #: hydrodynamic stress is 1.5 +- 0.9 % lower at 1e-6 and 3.0 +- 1.1 % at 1e-4 (which
-    #: takes 15 iterations per kick instead of 43); the contact stress agrees within 1 %.
+    #: hydrodynamic stress is 1.5 +- 0.9 % lower at 1e-6 and 2.2 +- 1.0 % at 1e-4; the
+    #: contact stress agrees within 1 %. With the squeeze network preconditioner a kick
+    #: takes 7-8 iterations at 1e-6.
     LUBRICATION_RTOL = 1e-6
     #: With the squeeze implicit, the explicit sliding and rolling rate of a sphere is this
     #: many times that of its stiffest pair: those resistances grow only like ln(1/xi), so

@@ -115,11 +115,11 @@ def seed_study(replicas: int = 3, lubrication: str = "explicit") -> list[ShearCe
 
 
 def seed_all_implicit_study(replicas: int = 3) -> list[ShearCellSpec]:
-    """The seed's study with the whole pair lubrication implicit (1.3 times cheaper).
+    """The seed's study with the whole pair lubrication implicit (2.2-2.4 times cheaper).
 
     The state points of :func:`seed_study` with ``Inertial(squeeze="implicit",
     lubrication="implicit")``: every lubrication mode backward-Euler in each half kick, a
-    step 21 times the implicit squeeze's, 1.3 times less CPU per unit strain on the
+    step 21 times the implicit squeeze's, 2.2-2.4 times less CPU per unit strain on the
     seed's 60a cell (docs/benchmarks.md, "All lubrication implicit"; in bulk the
     hydrodynamic stress is 1.5 +- 0.9 % below the implicit squeeze's). New ids: its jobs
     are not the ``seed`` preset's, so a project can hold both and compare them.

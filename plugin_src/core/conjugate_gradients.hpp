@@ -34,11 +34,15 @@ struct ConjugateGradientResult {
 // x is the solution (zero when b is zero or not finite) and r its residual b - A x.
 // apply(x, y): y = A x; precondition(r, z): z = P^-1 r, returning r . z. Stops at
 // |r| <= rtol |b|, or after max_iter iterations (converged = false), or at a non-finite
-// residual (converged = false).
+// residual (converged = false). flexible: the preconditioner may differ from one iteration
+// to the next (an inner iterative solve), and beta is then Polak-Ribiere's,
+// z . (r - r_old) / (z_old . r_old), which keeps the iteration converging where the
+// classical z . r / (z_old . r_old) would stall.
 template <class Apply, class Precondition>
 ConjugateGradientResult conjugate_gradients(Apply&& apply, Precondition&& precondition,
                                             std::vector<double>& x, std::vector<double>& r,
-                                            const double* guess, double rtol, int max_iter) {
+                                            const double* guess, double rtol, int max_iter,
+                                            bool flexible = false) {
     ConjugateGradientResult out;
     const std::size_t dim = r.size();
     const double b_sq = sum_of_products(r.data(), r.data(), dim);
@@ -50,7 +54,7 @@ ConjugateGradientResult conjugate_gradients(Apply&& apply, Precondition&& precon
     }
     if (!(b_norm > 0.0))
         return out;
-    std::vector<double> z(dim), p(dim), q(dim);
+    std::vector<double> z(dim), p(dim), q(dim), r_old(flexible ? dim : 0);
     double rn_sq = b_sq;
     if (guess) { // start from the guess: r = b - A x
         std::copy(guess, guess + dim, x.begin());
@@ -70,6 +74,8 @@ ConjugateGradientResult conjugate_gradients(Apply&& apply, Precondition&& precon
         ++out.iterations;
         apply(p.data(), q.data());
         const double alpha = rz / sum_of_products(p.data(), q.data(), dim);
+        if (flexible)
+            r_old = r;
         for (std::size_t k = 0; k < dim; ++k) {
             x[k] += alpha * p[k];
             r[k] -= alpha * q[k];
@@ -80,7 +86,8 @@ ConjugateGradientResult conjugate_gradients(Apply&& apply, Precondition&& precon
             break;
         }
         const double rz_new = precondition(r.data(), z.data());
-        const double beta = rz_new / rz;
+        const double beta =
+            flexible ? (rz_new - sum_of_products(r_old.data(), z.data(), dim)) / rz : rz_new / rz;
         rz = rz_new;
         for (std::size_t k = 0; k < dim; ++k)
             p[k] = z[k] + beta * p[k];

@@ -168,7 +168,8 @@ void register_dynamics(nb::module_& m) {
         "implicit_lubrication_solve",
         [](Index1 term_i, Index1 term_j, Array2 normal, Array2 levers, Array2 resistances,
            Array2 frame_velocity, Array1 inv_mass, Array1 inv_inertia, double tau, Mut2 vel,
-           Mut2 omg, double rtol, int max_iter, std::optional<Mut1> correction) {
+           Mut2 omg, double rtol, int max_iter, std::optional<Mut1> correction,
+           bool squeeze_network) {
             const std::size_t n = inv_mass.shape(0), k = term_i.shape(0);
             if (correction && correction->shape(0) != 6 * n)
                 throw std::invalid_argument(
@@ -203,18 +204,20 @@ void register_dynamics(nb::module_& m) {
             LubricationSolveResult r;
             {
                 nb::gil_scoped_release release;
-                r = solve_implicit_lubrication(terms, inv_mass.data(), inv_inertia.data(), n, tau,
-                                               vel.data(), omg.data(), rtol, max_iter,
-                                               correction ? correction->data() : nullptr);
+                r = solve_implicit_lubrication(
+                    terms, inv_mass.data(), inv_inertia.data(), n, tau, vel.data(), omg.data(),
+                    rtol, max_iter, correction ? correction->data() : nullptr, squeeze_network);
             }
             return nb::make_tuple(r.iterations, r.residual, r.converged);
         },
         "term_i"_a, "term_j"_a, "normal"_a, "levers"_a, "resistances"_a, "frame_velocity"_a,
         "inv_mass"_a, "inv_inertia"_a, "tau"_a, "vel"_a, "omg"_a, "rtol"_a = 1e-6,
-        "max_iter"_a = 1000, "correction"_a = nb::none(),
+        "max_iter"_a = 1000, "correction"_a = nb::none(), "squeeze_network"_a = true,
         "One backward-Euler kick of the whole pair lubrication\n"
         "(plugin_src/core/implicit_lubrication.hpp), in place on vel and omg; levers (l_i, l_j),\n"
         "resistances (R_sq, R_sh, R_c, R_pu) times the viscosity; term_j < 0: a partner of\n"
         "prescribed velocity frame_velocity, not rotating. Returns (iterations, residual,\n"
-        "converged). correction (6N, or None): in, a guess of U' - U; out, U' - U.");
+        "converged). correction (6N, or None): in, a guess of U' - U; out, U' - U.\n"
+        "squeeze_network: precondition with the squeeze network solved (default) or with the\n"
+        "6x6 diagonal blocks alone.");
 }
