@@ -370,3 +370,14 @@ def test_the_squeeze_network_preconditioner_saves_most_iterations():
             1e-8, 1000, None, network_pc)  # fmt: skip
         assert converged
     assert its[True] < 0.6 * its[False]
+
+
+def test_the_hoomd_engine_refuses_it_with_a_message(tmp_path):
+    # the component has the implicit squeeze only; the refusal comes before HOOMD-blue is
+    # imported, so it holds where HOOMD-blue is not installed
+    from hoomd_confsusp import hoomd_engine
+
+    spec = _all_implicit_bulk(L=5.0)
+    with pytest.raises(ValueError, match="not the whole lubrication"):
+        hoomd_engine.run_shear(spec, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
