@@ -179,7 +179,8 @@ class ImplicitLubrication {
                                    nullptr);
             add_scaled(&diag_[36 * static_cast<std::size_t>(t.i)], block_ii);
         }
-        // the preconditioner: the inverse of each sphere's whole diagonal block
+        // each sphere's whole diagonal block (M, the wall terms and its pairs' ii blocks),
+        // inverted below for block Jacobi, and the pairs' scaled squeeze normals
         pre_ = diag_;
         squeeze_.clear();
         for (const LubricationTerm* t : pairs_) {
