@@ -302,10 +302,9 @@ class ImplicitLubrication {
                     inner_r[3 * p + d] = r[6 * p + d] - t[d];
             }
             std::fill(inner_x.begin(), inner_x.end(), 0.0);
-            const ConjugateGradientResult inner =
-                conjugate_gradients(translation_apply, translation_precondition, inner_x, inner_r,
-                                    nullptr, inner_rtol, 200);
-            inner_iterations_ += inner.iterations;
+            // inexact on purpose (inner_rtol): the outer CG is flexible
+            conjugate_gradients(translation_apply, translation_precondition, inner_x, inner_r,
+                                nullptr, inner_rtol, 200);
             double u[3];
             for (std::size_t p = 0; p < n; ++p) { // z_w = D_ww^-1 r_w - G^T z_v
                 apply3(&schur_[36 * p + 18], &r[6 * p + 3], t);
@@ -348,9 +347,6 @@ class ImplicitLubrication {
         return out;
     }
 
-    // Iterations of the inner solves so far (for benchmarks).
-    long inner_iterations() const { return inner_iterations_; }
-
   private:
     struct ScaledNormal {
         int32_t i, j;
@@ -358,7 +354,6 @@ class ImplicitLubrication {
     };
     std::vector<ScaledNormal> squeeze_;
     std::vector<double> schur_; // per sphere: S, S^-1, D_ww^-1, G (9 each)
-    mutable long inner_iterations_ = 0;
     const std::vector<LubricationTerm>* terms_ = nullptr;
     std::vector<const LubricationTerm*> pairs_;
     std::vector<double> diag_, pre_;
