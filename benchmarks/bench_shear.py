@@ -114,7 +114,9 @@ def main() -> None:
     parser.add_argument("--phi", type=float, default=0.50)
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument(
-        "--solver", default="auto", choices=["auto", "cholesky", "reused_cholesky", "cg"]
+        "--solver",
+        default="auto",
+        choices=["auto", "cholesky", "reused_cholesky", "cg", "block_jacobi_cg"],
     )
     parser.add_argument(
         "--tolerance",

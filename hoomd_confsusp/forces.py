@@ -15,6 +15,7 @@ positions are in ``a``, velocities in ``a / time`` and the viscosity in ``eta_f`
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse
@@ -163,7 +164,8 @@ def resistance_matrix(
     pairs=None,
     mobile=None,
     self_drag: float = 0.0,
-) -> scipy.sparse.csr_matrix:
+    squeeze_network: bool = False,
+):
     """Sparse lubrication resistance matrix R_FU of the mobile particles.
 
     Unknowns per particle are (vx, vy, vz, wx, wy, wz); ``-R @ U`` is the vector of
@@ -182,10 +184,12 @@ def resistance_matrix(
         mobile: boolean mask (N,) of the particles whose velocity is unknown (default
             all); the others (wall particles) are left out of the matrix.
         self_drag: fraction of the Stokes drag added on the diagonal.
+        squeeze_network: also return the squeeze couplings between mobile particles.
 
     Returns:
         A ``scipy.sparse.csr_matrix`` of shape (6M, 6M) with int32 indices, sharing its
-        buffers with the compiled core (they can go to ``cholespy`` without a copy).
+        buffers with the compiled core (they can go to ``cholespy`` without a copy); with
+        ``squeeze_network``, ``(R, couplings)``, couplings a :class:`SqueezeCouplings`.
     """
     pos = _validate.as_vectors("positions", positions)
     n = pos.shape[0]
@@ -204,7 +208,24 @@ def resistance_matrix(
         if mask.shape != (n,):
             raise ValueError(f"mobile: expected a boolean mask of shape ({n},), got {mask.shape}")
         index = np.where(mask, np.cumsum(mask) - 1, -1).astype(np.int32)
-    size, indptr, indices, data = _core.resistance_csr(
-        pos, rad, *box.core_args(), pi, pj, *lub.core_args(), index, float(self_drag)
-    )
-    return scipy.sparse.csr_matrix((data, indices, indptr), shape=(size, size), copy=False)
+    out = _core.resistance_csr(
+        pos, rad, *box.core_args(), pi, pj, *lub.core_args(), index, float(self_drag),
+        squeeze_network=squeeze_network,
+    )  # fmt: skip
+    size, indptr, indices, data = out[:4]
+    R = scipy.sparse.csr_matrix((data, indices, indptr), shape=(size, size), copy=False)
+    return (R, SqueezeCouplings(*out[4:])) if squeeze_network else R
+
+
+class SqueezeCouplings(NamedTuple):
+    """The squeeze couplings between mobile particles of a resistance matrix.
+
+    Pair k couples the translations of block rows ``i[k]`` and ``j[k]`` by ``-b_k b_k^T``,
+    ``b_k = sqrt(eta_f R_sq) n`` (its squeeze; the matrix's ij block holds it plus the
+    sliding terms). With the matrix's diagonal 6x6 blocks they make the squeeze-network
+    preconditioner (``plugin_src/core/squeeze_network.hpp``).
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    b: np.ndarray

@@ -331,11 +331,14 @@ class Overdamped:
             every step), ``"reused_cholesky"`` (conjugate gradients preconditioned by
             an earlier step's Cholesky factor, which the small change of the matrix
             per step makes converge in a few iterations; refactorised when they do
-            not), ``"cg"`` (block-Jacobi preconditioned conjugate gradients,
-            warm-started), or ``"auto"``: CG above 250 spheres when self_drag >= 0.1
-            (the drag bounds the spectrum from below, so CG converges in about a
-            hundred iterations), else the reused Cholesky factor (see
-            benchmarks/bench_sparse_solvers.py: CHOLMOD's fill-in grows fast with N).
+            not), ``"cg"`` (conjugate gradients, warm-started, preconditioned by the
+            squeeze network: each sphere's 6x6 block plus the squeeze couplings between
+            spheres, plugin_src/core/squeeze_network.hpp; about 10 iterations per
+            step), ``"block_jacobi_cg"`` (the same with the 6x6 blocks alone, 100-150
+            iterations; kept for comparison), or ``"auto"``: CG above 250 spheres
+            when self_drag >= 0.1 (the drag bounds the spectrum from below), else the
+            reused Cholesky factor (see benchmarks/bench_sparse_solvers.py: CHOLMOD's
+            fill-in grows fast with N).
     """
 
     max_displacement: float = 1e-3
@@ -345,10 +348,10 @@ class Overdamped:
     solver: str = "auto"
 
     def __post_init__(self):
-        if self.solver not in ("auto", "cholesky", "reused_cholesky", "cg"):
+        if self.solver not in ("auto", "cholesky", "reused_cholesky", "cg", "block_jacobi_cg"):
             raise ValueError(
-                "integrator.solver: expected 'auto', 'cholesky', 'reused_cholesky' or 'cg', "
-                f"got {self.solver!r}"
+                "integrator.solver: expected 'auto', 'cholesky', 'reused_cholesky', 'cg' or "
+                f"'block_jacobi_cg', got {self.solver!r}"
             )
         _validate.positive("integrator.max_displacement", self.max_displacement)
         _validate.positive("integrator.max_strain_step", self.max_strain_step)

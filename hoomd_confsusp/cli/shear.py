@@ -225,7 +225,9 @@ def add_parser(subparsers) -> None:
             "stress to 1e-6; measured)"
         ),
     )
-    g.add_argument("--solver", choices=["auto", "cholesky", "cg"], default="auto")
+    g.add_argument(
+        "--solver", choices=["auto", "cholesky", "cg", "block_jacobi_cg"], default="auto"
+    )
     g.add_argument("--stokes", type=float, default=0.01, help="inertial: Stokes number")
     g.add_argument(
         "--safety",

@@ -45,7 +45,8 @@ class OverdampedSolve:
         rhs = self._rhs(ev, t)
         # without a factor to reuse, solve_spd factorises afresh (or runs its CG path)
         x = solve_spd(A, rhs, self._integrator, x0=self.nonaffine, n=self.n,
-                      factor=None if exact else self._factor)  # fmt: skip
+                      factor=None if exact else self._factor,
+                      couplings=self._couplings)  # fmt: skip
         self.nonaffine = x
         U = x[: 6 * self.n].reshape(self.n, 6)
         if self.load is not None:
@@ -101,10 +102,15 @@ class OverdampedSolve:
         box = self.box_at(t)
         u_inf, w_inf = self.imposed_flow(pos, t)
         ev = self.evaluate(u_inf, w_inf, t)  # hydrodynamic forces of the affine motion
-        R = resistance_matrix(pos, rad, box, self.lub, self._suspension_pairs(box))
+        # the squeeze couplings precondition the CG path (squeeze_network.hpp); the
+        # loaded system has one more unknown and solves otherwise
+        R, self._couplings = resistance_matrix(pos, rad, box, self.lub,
+                                               self._suspension_pairs(box),
+                                               squeeze_network=True)  # fmt: skip
         drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
                                 np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
         if self.load is not None:
+            self._couplings = None
             return self._loaded_system(t, R, drag), ev, u_inf, w_inf
         if self.wall_lub.enabled and not self.spec.bulk:
             R = R + self._wall_resistance(t)
@@ -159,7 +165,8 @@ class OverdampedSolve:
         """
         A, ev, u_inf, w_inf = self._system(t)
         rhs, rhs_contact = self._rhs(ev, t), self._rhs(ev, t, contact_only=True)
-        x, x_contact = solve_spd_many(A, (rhs, rhs_contact), self._integrator, n=self.n)
+        x, x_contact = solve_spd_many(A, (rhs, rhs_contact), self._integrator, n=self.n,
+                                      couplings=self._couplings)  # fmt: skip
         self.nonaffine = x
         n6 = 6 * self.n
         U, Uc = x[:n6].reshape(self.n, 6), x_contact[:n6].reshape(self.n, 6)
@@ -254,39 +261,51 @@ class ReusedCholesky:
 
 
 def _uses_cg(A, integrator) -> bool:
-    """Whether the integrator's solver takes the block-Jacobi CG path for A."""
+    """Whether the integrator's solver takes a preconditioned CG path for A."""
     # CG converges fast when the one-body drag bounds the spectrum from below; for small
     # systems a direct factorisation is cheaper than the iterations' Python overhead
     auto_cg = integrator.self_drag >= 0.1 and A.shape[0] > 1500
-    return integrator.solver == "cg" or (integrator.solver == "auto" and auto_cg)
+    return integrator.solver in ("cg", "block_jacobi_cg") or (
+        integrator.solver == "auto" and auto_cg
+    )
 
 
-def solve_spd_many(A: scipy.sparse.csr_matrix, rhs, integrator, n=None) -> list[np.ndarray]:
+def solve_spd_many(A: scipy.sparse.csr_matrix, rhs, integrator, n=None,
+                   couplings=None) -> list[np.ndarray]:  # fmt: skip
     """Solve A x = b exactly for several right-hand sides.
 
     One factorisation serves them all (or the CG path of :func:`solve_spd`, each from
     zero).
     """
     if _uses_cg(A, integrator):
-        return [solve_spd(A, b, integrator, n=n) for b in rhs]
+        return [solve_spd(A, b, integrator, n=n, couplings=couplings) for b in rhs]
     factor = _cholesky(A)
     return [_direct_solve(factor, b) for b in rhs]
 
 
 def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=None,
-              factor: ReusedCholesky | None = None):  # fmt: skip
+              factor: ReusedCholesky | None = None, couplings=None):  # fmt: skip
     """Solve the SPD system A x = b with the integrator's solver.
 
     ``"cholesky"``: CHOLMOD through cholespy (direct, a new factorisation per call);
     ``"reused_cholesky"``: conjugate gradients preconditioned by the factor of an
     earlier call's matrix (``factor``, a :class:`ReusedCholesky`; refactorised when CG
     needs more than its ``max_iterations``), to relative residual ``integrator.tolerance``;
-    ``"cg"``: conjugate gradients with a 6x6 block-Jacobi preconditioner, warm-started
-    from ``x0``. A failed iterative solve falls back to the direct one. ``"auto"``: CG
-    above 1500 unknowns when the one-body drag is at least 0.1 (it bounds the spectrum
-    from below), else the reused factor (direct when no ``factor`` is given).
+    ``"cg"``: conjugate gradients warm-started from ``x0``, preconditioned by the squeeze
+    network when ``couplings`` (a :class:`~hoomd_confsusp.forces.SqueezeCouplings` of A)
+    are given (flexible CG in the compiled module; about 10 iterations where block Jacobi
+    needs 100-150), else by the 6x6 diagonal blocks; ``"block_jacobi_cg"``: always the
+    latter (for comparison). A failed iterative solve falls back to the direct one.
+    ``"auto"``: ``"cg"`` above 1500 unknowns when the one-body drag is at least 0.1 (it
+    bounds the spectrum from below), else the reused factor (direct when no ``factor`` is
+    given).
     """
     if _uses_cg(A, integrator):
+        if couplings is not None and integrator.solver != "block_jacobi_cg":
+            x, _, _, converged = _squeeze_network_cg(A, b, x0, couplings, integrator.tolerance)
+            if converged:
+                return x
+            return _direct_solve(_cholesky(A), b)
         M = _block_jacobi(A, n)
         x, info = scipy.sparse.linalg.cg(_operator(A), b, x0=x0, rtol=integrator.tolerance,
                                          maxiter=5000, M=M)  # fmt: skip
@@ -295,6 +314,23 @@ def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=
     elif integrator.solver in ("auto", "reused_cholesky") and factor is not None:
         return factor.solve(A, b, x0, integrator.tolerance)
     return _direct_solve(_cholesky(A), b)
+
+
+#: Relative residual of the squeeze network's inner solve in the overdamped CG. Measured
+#: on a step of the confined N = 2000 cell (full drag, warm start, to 1e-8): 0.1, 0.2,
+#: 0.3 and 0.5 gave 14, 17, 20 and 31 outer iterations in 21, 19, 18 and 27 ms.
+SQUEEZE_NETWORK_INNER_RTOL = 0.3
+
+
+def _squeeze_network_cg(A, b, x0, couplings, rtol: float, max_iter: int = 2000):
+    """CG on A x = b preconditioned by the squeeze network: (x, iterations, residual, ok)."""
+    B = _int32_csr(A)
+    x0 = np.zeros(A.shape[0]) if x0 is None else _vector(x0)
+    return _core.squeeze_network_cg(
+        B.indptr, B.indices, np.ascontiguousarray(B.data, dtype=np.float64),
+        couplings.i, couplings.j, couplings.b, _vector(b), x0, float(rtol), int(max_iter),
+        inner_rtol=SQUEEZE_NETWORK_INNER_RTOL,
+    )  # fmt: skip
 
 
 def _int32_csr(A) -> scipy.sparse.csr_matrix | None:

@@ -30,6 +30,7 @@
 
 #include "conjugate_gradients.hpp"
 #include "lubrication.hpp"
+#include "squeeze_network.hpp"
 #include "vec3.hpp"
 
 namespace confsusp {
@@ -105,31 +106,6 @@ inline bool invert_spd6(double* a) {
     return true;
 }
 
-// In-place inverse of a 3x3 matrix (row-major) by cofactors; false if it is singular.
-inline bool invert3(double* a) {
-    const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
-                 c02 = a[3] * a[7] - a[4] * a[6];
-    const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
-    if (!(std::fabs(det) > 0.0) || !std::isfinite(det))
-        return false;
-    const double s = 1.0 / det;
-    const double b[9] = {s * c00, s * (a[2] * a[7] - a[1] * a[8]), s * (a[1] * a[5] - a[2] * a[4]),
-                         s * c01, s * (a[0] * a[8] - a[2] * a[6]), s * (a[2] * a[3] - a[0] * a[5]),
-                         s * c02, s * (a[1] * a[6] - a[0] * a[7]), s * (a[0] * a[4] - a[1] * a[3])};
-    std::copy(b, b + 9, a);
-    return true;
-}
-
-// y = B x for a 3x3 block (row-major), x and y 3-vectors; transposed: y = B^T x
-inline void apply3(const double* B, const double* x, double* y) {
-    for (int r = 0; r < 3; ++r)
-        y[r] = B[3 * r] * x[0] + B[3 * r + 1] * x[1] + B[3 * r + 2] * x[2];
-}
-inline void apply3_transposed(const double* B, const double* x, double* y) {
-    for (int c = 0; c < 3; ++c)
-        y[c] = B[c] * x[0] + B[3 + c] * x[1] + B[6 + c] * x[2];
-}
-
 // y_p = B_p x_p for every sphere, B_p a full 6x6 block
 inline void apply_blocks6(const double* blocks, const double* x, double* y, std::size_t n) {
     for (std::size_t p = 0; p < n; ++p) {
@@ -182,47 +158,17 @@ class ImplicitLubrication {
         // each sphere's whole diagonal block (M, the wall terms and its pairs' ii blocks),
         // inverted below for block Jacobi, and the pairs' scaled squeeze normals
         pre_ = diag_;
-        squeeze_.clear();
+        std::vector<SqueezeCoupling> couplings;
+        couplings.reserve(pairs_.size());
         for (const LubricationTerm* t : pairs_) {
             pair_resistance_blocks(t->g, pair_blocks(t->g, t->R), 1.0, block_ii, nullptr, nullptr,
                                    block_jj);
             add_scaled(&pre_[36 * static_cast<std::size_t>(t->i)], block_ii);
             add_scaled(&pre_[36 * static_cast<std::size_t>(t->j)], block_jj);
-            squeeze_.push_back({t->i, t->j, std::sqrt(tau * t->R.squeeze) * t->g.n});
+            couplings.push_back({t->i, t->j, std::sqrt(tau * t->R.squeeze) * t->g.n});
         }
-        // the squeeze network preconditioner's per-sphere 3x3 blocks (see solve): with the
-        // diagonal block D = [[D_vv, D_vw], [D_wv, D_ww]], the rotation eliminated,
-        // S = D_vv - G D_wv with G = D_vw D_ww^-1, and S^-1, D_ww^-1, G
-        schur_.assign(36 * n, 0.0);
-        for (std::size_t p = 0; p < n; ++p) {
-            const double* D = &pre_[36 * p];
-            double* out = &schur_[36 * p]; // S (9), S^-1 (9), D_ww^-1 (9), G (9)
-            double* S = out;
-            double* S_inv = out + 9;
-            double* W_inv = out + 18;
-            double* G = out + 27;
-            for (int r = 0; r < 3; ++r)
-                for (int c = 0; c < 3; ++c)
-                    W_inv[3 * r + c] = D[6 * (r + 3) + (c + 3)];
-            if (!invert3(W_inv))
-                continue; // left zero: prepare reports the block below
-            for (int r = 0; r < 3; ++r)
-                for (int c = 0; c < 3; ++c) {
-                    double g = 0.0;
-                    for (int k = 0; k < 3; ++k)
-                        g += D[6 * r + (k + 3)] * W_inv[3 * k + c];
-                    G[3 * r + c] = g;
-                }
-            for (int r = 0; r < 3; ++r)
-                for (int c = 0; c < 3; ++c) {
-                    double v = D[6 * r + c];
-                    for (int k = 0; k < 3; ++k)
-                        v -= G[3 * r + k] * D[6 * (k + 3) + c];
-                    S[3 * r + c] = S_inv[3 * r + c] = v;
-                }
-            invert3(S_inv);
-        }
-        ok_ = true;
+        // the squeeze network preconditioner (squeeze_network.hpp) from the whole blocks
+        ok_ = network_.prepare(pre_.data(), n, std::move(couplings));
         for (std::size_t p = 0; p < n; ++p)
             ok_ = invert_spd6(&pre_[36 * p]) && ok_;
         return ok_;
@@ -231,8 +177,6 @@ class ImplicitLubrication {
     // Whether the preconditioner solves the squeeze network (default) or is the diagonal
     // blocks alone (block Jacobi).
     bool squeeze_network = true;
-    // Relative residual of the inner solve of the squeeze network preconditioner.
-    double inner_rtol = 0.1;
 
     // Replaces (vel, omg) (3N each) by the solution U' of (M + tau R) U' = M U + tau b.
     // rtol: residual to reach, relative to tau F_lub(U); max_iter: at most this many
@@ -265,56 +209,13 @@ class ImplicitLubrication {
             apply_blocks6(pre_.data(), r, z, n);
             return sum_of_products(r, z, dim);
         };
-        // The squeeze network preconditioner: P = (the diagonal blocks of M + tau R) plus
-        // the squeeze's couplings between spheres, -tau c n n^T between i and j. The
-        // squeeze is the stiff part (tau c / m ~ 100 at h_min, St = 0.01) and block Jacobi
-        // leaves its chains of near contacts to the outer iterations; with it solved, the
-        // outer CG needs about 7 iterations instead of 55 (flexible: the inexact inner
-        // solve makes P vary from one iteration to the next). P z = r is solved with the
-        // rotations eliminated sphere by sphere (they couple only within a diagonal
-        // block): (S + O) z_v = r_v - G r_w on the translations, S = D_vv - G D_wv,
-        // G = D_vw D_ww^-1, O the squeeze couplings, by CG with the 3x3 blocks S as
-        // preconditioner to inner_rtol; then z_w = D_ww^-1 r_w - G^T z_v.
-        const std::size_t dim3 = 3 * n;
-        auto translation_apply = [&](const double* xv, double* y) {
-            for (std::size_t p = 0; p < n; ++p)
-                apply3(&schur_[36 * p], &xv[3 * p], &y[3 * p]);
-            for (const ScaledNormal& q : squeeze_) {
-                const std::size_t i = 3 * static_cast<std::size_t>(q.i);
-                const std::size_t j = 3 * static_cast<std::size_t>(q.j);
-                const double wi = q.b.x * xv[i] + q.b.y * xv[i + 1] + q.b.z * xv[i + 2];
-                const double wj = q.b.x * xv[j] + q.b.y * xv[j + 1] + q.b.z * xv[j + 2];
-                y[i] -= wj * q.b.x, y[i + 1] -= wj * q.b.y, y[i + 2] -= wj * q.b.z;
-                y[j] -= wi * q.b.x, y[j + 1] -= wi * q.b.y, y[j + 2] -= wi * q.b.z;
-            }
-        };
-        auto translation_precondition = [&](const double* rv, double* z) {
-            for (std::size_t p = 0; p < n; ++p)
-                apply3(&schur_[36 * p + 9], &rv[3 * p], &z[3 * p]);
-            return sum_of_products(rv, z, dim3);
-        };
-        std::vector<double> inner_x(dim3), inner_r(dim3);
+        // The squeeze network (squeeze_network.hpp): the squeeze is the stiff part (tau c /
+        // m ~ 100 at h_min, St = 0.01) and block Jacobi leaves its chains of near contacts to
+        // the outer iterations; with it solved, the outer CG needs about 7 iterations
+        // instead of 55 (flexible: the inexact inner solve makes P vary between iterations).
+        SqueezeNetworkPreconditioner::Scratch scratch;
         auto solve_squeeze_network = [&](const double* r, double* z) {
-            double t[3];
-            for (std::size_t p = 0; p < n; ++p) { // r_v - G r_w
-                apply3(&schur_[36 * p + 27], &r[6 * p + 3], t);
-                for (int d = 0; d < 3; ++d)
-                    inner_r[3 * p + d] = r[6 * p + d] - t[d];
-            }
-            std::fill(inner_x.begin(), inner_x.end(), 0.0);
-            // inexact on purpose (inner_rtol): the outer CG is flexible
-            conjugate_gradients(translation_apply, translation_precondition, inner_x, inner_r,
-                                nullptr, inner_rtol, 200);
-            double u[3];
-            for (std::size_t p = 0; p < n; ++p) { // z_w = D_ww^-1 r_w - G^T z_v
-                apply3(&schur_[36 * p + 18], &r[6 * p + 3], t);
-                apply3_transposed(&schur_[36 * p + 27], &inner_x[3 * p], u);
-                for (int d = 0; d < 3; ++d) {
-                    z[6 * p + d] = inner_x[3 * p + d];
-                    z[6 * p + 3 + d] = t[d] - u[d];
-                }
-            }
-            return sum_of_products(r, z, dim);
+            return network_.apply(r, z, scratch);
         };
         // r_0 = tau F_lub(U), with the frames
         std::vector<double> x(dim, 0.0), r(dim, 0.0);
@@ -348,12 +249,7 @@ class ImplicitLubrication {
     }
 
   private:
-    struct ScaledNormal {
-        int32_t i, j;
-        Vec3 b; // sqrt(tau c) n
-    };
-    std::vector<ScaledNormal> squeeze_;
-    std::vector<double> schur_; // per sphere: S, S^-1, D_ww^-1, G (9 each)
+    SqueezeNetworkPreconditioner network_;
     const std::vector<LubricationTerm>* terms_ = nullptr;
     std::vector<const LubricationTerm*> pairs_;
     std::vector<double> diag_, pre_;

@@ -7,9 +7,10 @@
 #include <vector>
 
 #include "box.hpp"
+#include "core/pair_kernel.hpp"
 #include "core/pair_physics.hpp"
 #include "core/parallel.hpp"
-#include "core/pair_kernel.hpp"
+#include "core/squeeze_network.hpp"
 
 namespace confsusp {
 
@@ -255,7 +256,8 @@ constexpr std::size_t kRowGrain = 64;
 inline CSRMatrix assemble_resistance(const double* pos, const double* radius, const Box& box,
                                      const int32_t* pi, const int32_t* pj, std::size_t npairs,
                                      const LubricationParams& lub, const int32_t* mobile_index,
-                                     std::size_t n_particles, double self_drag, int threads = 1) {
+                                     std::size_t n_particles, double self_drag, int threads = 1,
+                                     std::vector<SqueezeCoupling>* couplings = nullptr) {
     int32_t n_mobile = 0;
     for (std::size_t k = 0; k < n_particles; ++k)
         n_mobile = std::max(n_mobile, mobile_index[k] + 1);
@@ -284,6 +286,18 @@ inline CSRMatrix assemble_resistance(const double* pos, const double* radius, co
             p.b = pair_blocks(p.g, pair_resistance(lub, radius[i], radius[j], p.g.h_eff));
         }
     });
+
+    // the squeeze couplings between mobile particles (the squeeze network preconditioner's,
+    // squeeze_network.hpp), in pair order
+    if (couplings) {
+        couplings->clear();
+        for (std::size_t k = 0; k < npairs; ++k) {
+            const int32_t bi = mobile_index[pi[k]], bj = mobile_index[pj[k]];
+            if (rec[k].active && bi >= 0 && bj >= 0)
+                couplings->push_back(
+                    {bi, bj, std::sqrt(lub.viscosity * rec[k].b.squeeze) * rec[k].g.n});
+        }
+    }
 
     // 2. The lubricated pairs of each block row in pair order: 2k for the row of i (blocks
     // ii and ij), 2k + 1 for the row of j (jj and ji).

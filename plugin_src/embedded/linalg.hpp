@@ -1,10 +1,12 @@
 // Sparse linear algebra of the overdamped solve's conjugate gradients, on threads: the
-// product of a CSR matrix with a vector, and the 6x6 block-Jacobi preconditioner (the
-// inverses of the diagonal blocks and their product with a vector). Every output entry
-// is computed by one thread with the operations in a fixed order, so the results do not
-// depend on the number of threads.
+// product of a CSR matrix with a vector, the 6x6 block-Jacobi preconditioner (the
+// inverses of the diagonal blocks and their product with a vector), and the whole CG
+// preconditioned by the squeeze network (core/squeeze_network.hpp). Every output entry
+// of the products is computed by one thread with the operations in a fixed order, so the
+// results do not depend on the number of threads.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -14,7 +16,9 @@
 #include <utility>
 #include <vector>
 
+#include "core/conjugate_gradients.hpp"
 #include "core/parallel.hpp"
+#include "core/squeeze_network.hpp"
 
 namespace confsusp {
 
@@ -85,6 +89,23 @@ inline bool invert6(double* a, double* inv) {
     return true;
 }
 
+// The 6x6 diagonal blocks (n_blocks x 36, row-major) of a CSR matrix of 6 n_blocks rows
+// (entries outside them ignored; a repeated entry counts once, the last).
+inline void diagonal_blocks(std::size_t n_blocks, const int32_t* indptr, const int32_t* indices,
+                            const double* data, std::size_t b, double* a) {
+    (void)n_blocks;
+    for (int k = 0; k < 36; ++k)
+        a[k] = 0.0;
+    for (int d = 0; d < 6; ++d) {
+        const std::size_t row = 6 * b + d;
+        for (int32_t q = indptr[row]; q < indptr[row + 1]; ++q) {
+            const std::size_t col = static_cast<std::size_t>(indices[q]);
+            if (col / 6 == b)
+                a[6 * d + col % 6] = data[q];
+        }
+    }
+}
+
 // Inverses (n_blocks x 36, row-major) of the 6x6 diagonal blocks of a CSR matrix of
 // 6 n_blocks rows (entries outside the diagonal blocks are ignored; a repeated entry
 // counts once, the last). Throws std::domain_error naming the first singular block.
@@ -96,16 +117,7 @@ inline std::vector<double> block_jacobi_inverse(std::size_t n_blocks, const int3
     parallel_for(n_blocks, threads, kMatvecGrain / 6, [&](std::size_t begin, std::size_t end) {
         double a[36];
         for (std::size_t b = begin; b < end; ++b) {
-            for (double& v : a)
-                v = 0.0;
-            for (int d = 0; d < 6; ++d) {
-                const std::size_t row = 6 * b + d;
-                for (int32_t q = indptr[row]; q < indptr[row + 1]; ++q) {
-                    const std::size_t col = static_cast<std::size_t>(indices[q]);
-                    if (col / 6 == b)
-                        a[6 * d + col % 6] = data[q];
-                }
-            }
+            diagonal_blocks(n_blocks, indptr, indices, data, b, a);
             singular[b] = !invert6(a, &inv[36 * b]);
         }
     });
@@ -132,6 +144,37 @@ inline void block_jacobi_apply(std::size_t n_blocks, const double* inv, const do
             }
         }
     });
+}
+
+// Solves A x = b, A symmetric positive definite in CSR form (6 n_blocks rows, per sphere
+// v then w), by flexible CG preconditioned by the squeeze network: A's diagonal 6x6
+// blocks plus the squeeze couplings between spheres (core/squeeze_network.hpp). x: in, the
+// first guess (the previous step's solution); out, the solution. Stops at |b - A x| <=
+// rtol |b| (or after max_iter iterations, converged = false). The products with A run on
+// threads; the preconditioner's inner solve is serial. Throws std::domain_error if a
+// diagonal block is singular.
+inline ConjugateGradientResult
+squeeze_network_cg(std::size_t n_blocks, const int32_t* indptr, const int32_t* indices,
+                   const double* data, std::vector<SqueezeCoupling> couplings, const double* b,
+                   double* x, double rtol, int max_iter, int threads = 1, double inner_rtol = 0.1) {
+    const std::size_t dim = 6 * n_blocks;
+    std::vector<double> diag(36 * n_blocks);
+    for (std::size_t p = 0; p < n_blocks; ++p)
+        diagonal_blocks(n_blocks, indptr, indices, data, p, &diag[36 * p]);
+    SqueezeNetworkPreconditioner network;
+    network.inner_rtol = inner_rtol;
+    if (!network.prepare(diag.data(), n_blocks, std::move(couplings)))
+        throw std::domain_error("squeeze-network preconditioner: a diagonal block is singular");
+    SqueezeNetworkPreconditioner::Scratch scratch;
+    auto apply = [&](const double* v, double* y) {
+        csr_matvec(dim, indptr, indices, data, v, y, threads);
+    };
+    auto precondition = [&](const double* r, double* z) { return network.apply(r, z, scratch); };
+    std::vector<double> solution(dim, 0.0), residual(b, b + dim);
+    const ConjugateGradientResult out =
+        conjugate_gradients(apply, precondition, solution, residual, x, rtol, max_iter, true);
+    std::copy(solution.begin(), solution.end(), x);
+    return out;
 }
 
 } // namespace confsusp

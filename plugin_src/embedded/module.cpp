@@ -228,7 +228,7 @@ NB_MODULE(_core, m) {
           [](Array2 pos, Array1 radii, int kind, double Lx, double Ly, double Lz, double x_offset,
              Index1 pi, Index1 pj, double viscosity, double h_min, double h_max, int gap_scale,
              int form, bool overlaps,
-             Index1 mobile_index, double self_drag) {
+             Index1 mobile_index, double self_drag, bool squeeze_network) {
               const std::size_t n = check_radii(radii);
               check_rows(pos, n, "positions");
               check_pairs(pi, pj, n);
@@ -238,21 +238,37 @@ NB_MODULE(_core, m) {
               const Box box = make_box(kind, Lx, Ly, Lz, x_offset, 0.0);
               const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
               CSRMatrix mat;
+              std::vector<SqueezeCoupling> couplings;
               {
                   nb::gil_scoped_release release;
                   mat = assemble_resistance(pos.data(), radii.data(), box, pi.data(), pj.data(),
                                             pi.shape(0), lub, mobile_index.data(), n, self_drag,
-                                            num_threads());
+                                            num_threads(), squeeze_network ? &couplings : nullptr);
               }
               const size_t nnz = mat.data.size(), np1 = mat.indptr.size();
-              return std::make_tuple(static_cast<int64_t>(mat.n),
-                                     to_numpy(std::move(mat.indptr), {np1}),
-                                     to_numpy(std::move(mat.indices), {nnz}),
-                                     to_numpy(std::move(mat.data), {nnz}));
+              nb::tuple csr = nb::make_tuple(static_cast<int64_t>(mat.n),
+                                             to_numpy(std::move(mat.indptr), {np1}),
+                                             to_numpy(std::move(mat.indices), {nnz}),
+                                             to_numpy(std::move(mat.data), {nnz}));
+              if (!squeeze_network)
+                  return csr;
+              const std::size_t k = couplings.size();
+              std::vector<int32_t> ci(k), cj(k);
+              std::vector<double> cb(3 * k);
+              for (std::size_t t = 0; t < k; ++t) {
+                  ci[t] = couplings[t].i, cj[t] = couplings[t].j;
+                  cb[3 * t] = couplings[t].b.x, cb[3 * t + 1] = couplings[t].b.y,
+                  cb[3 * t + 2] = couplings[t].b.z;
+              }
+              return nb::make_tuple(csr[0], csr[1], csr[2], csr[3], to_numpy(std::move(ci), {k}),
+                                    to_numpy(std::move(cj), {k}), to_numpy(std::move(cb), {k, 3}));
           },
           "positions"_a, "radii"_a, "kind"_a, "Lx"_a, "Ly"_a, "Lz"_a, "x_offset"_a, "pair_i"_a,
           "pair_j"_a, "viscosity"_a, "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a, "mobile_index"_a,
-          "self_drag"_a);
+          "self_drag"_a, "squeeze_network"_a = false,
+          "(n, indptr, indices, data) of the mobile particles' resistance matrix; with\n"
+          "squeeze_network also (coupling_i, coupling_j, coupling_b): the squeeze couplings\n"
+          "-b b^T (b = sqrt(eta R_sq) n) between the block rows of mobile pairs, in pair order.");
 
     m.def(
         "set_num_threads",
@@ -305,6 +321,49 @@ NB_MODULE(_core, m) {
         },
         "indptr"_a, "indices"_a, "data"_a,
         "Inverses (n/6, 6, 6) of the 6x6 diagonal blocks of a CSR matrix, on threads.");
+
+    m.def(
+        "squeeze_network_cg",
+        [](Index1 indptr, Index1 indices, Array1 data, Index1 coupling_i, Index1 coupling_j,
+           Array2 coupling_b, Array1 b, Array1 x0, double rtol, int max_iter,
+           double inner_rtol) {
+            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
+            check_csr(indptr, indices, data, n);
+            if (n % 6 != 0)
+                throw std::invalid_argument("squeeze_network_cg: rows must come in blocks of 6");
+            for (std::size_t q = 0; q < indices.shape(0); ++q)
+                if (indices.data()[q] < 0 || static_cast<std::size_t>(indices.data()[q]) >= n)
+                    throw std::invalid_argument("csr: column index out of range");
+            if (b.shape(0) != n || x0.shape(0) != n)
+                throw std::invalid_argument("squeeze_network_cg: b and x0: one entry per row");
+            const std::size_t k = coupling_i.shape(0), blocks = n / 6;
+            if (coupling_j.shape(0) != k || coupling_b.shape(0) != k || coupling_b.shape(1) != 3)
+                throw std::invalid_argument(
+                    "squeeze_network_cg: coupling_i (K,), coupling_j (K,), coupling_b (K, 3)");
+            std::vector<SqueezeCoupling> couplings(k);
+            for (std::size_t t = 0; t < k; ++t) {
+                const int32_t i = coupling_i.data()[t], j = coupling_j.data()[t];
+                if (i < 0 || j < 0 || static_cast<std::size_t>(i) >= blocks ||
+                    static_cast<std::size_t>(j) >= blocks || i == j)
+                    throw std::invalid_argument("squeeze_network_cg: coupling index out of range");
+                couplings[t] = {i, j, Vec3{coupling_b(t, 0), coupling_b(t, 1), coupling_b(t, 2)}};
+            }
+            std::vector<double> x(x0.data(), x0.data() + n);
+            ConjugateGradientResult r;
+            {
+                nb::gil_scoped_release release;
+                r = squeeze_network_cg(blocks, indptr.data(), indices.data(), data.data(),
+                                       std::move(couplings), b.data(), x.data(), rtol, max_iter,
+                                       num_threads(), inner_rtol);
+            }
+            return nb::make_tuple(to_numpy(std::move(x), {n}), r.iterations, r.residual,
+                                  r.converged);
+        },
+        "indptr"_a, "indices"_a, "data"_a, "coupling_i"_a, "coupling_j"_a, "coupling_b"_a, "b"_a,
+        "x0"_a, "rtol"_a, "max_iter"_a, "inner_rtol"_a = 0.1,
+        "Solve A x = b (A SPD, 6 rows per sphere) by flexible CG preconditioned by the squeeze\n"
+        "network (plugin_src/core/squeeze_network.hpp) from x0. Returns (x, iterations,\n"
+        "residual |b - A x| / |b|, converged).");
 
     m.def(
         "block_jacobi_apply",

@@ -9,9 +9,13 @@ folders hold now (finished or not) and writes, under ``--out``:
   layers (from the pooled density profile) and per layer the buckling analysis of
   :func:`hoomd_confsusp.analysis.buckling.layer_stripes` (wavelength, amplitude, angle to
   the flow, contrast S_u(q*)/<S_u>, mean over the frames, and the largest contrast);
-* ``cross_sections.png``: the x-z plane of every layer of each job's last frame, spheres
-  drawn at their size and coloured by height y/2a (the seed's Appendix A: buckled
-  stripes show as bands of one colour).
+* ``cross_sections.png`` (``--figure``): the x-z plane of every layer of each job's last
+  frame, spheres drawn at their size and coloured by height y/2a (the seed's Appendix
+  A: buckled stripes show as bands of one colour).
+
+Rows already in the CSV files for jobs that are no longer in the workspace (a job folder
+of an earlier checkout: the folders are not committed) are kept, so the tables grow
+from session to session; a job that is in the workspace replaces its old rows.
 
 Run:  python seed_box.py --project seed --out results-medium/seed-box
 """
@@ -55,7 +59,8 @@ def per_cycle(job: pathlib.Path, spec: ShearCellSpec) -> list[dict]:
     t = log["time"]
     rows = []
     for c in range(1, int(np.floor(t[-1] / p.period + 1e-9)) + 1):
-        row = {"job": job.name[:8], "gap": spec.gap, "cycle": c}
+        row = {"job": job.name[:8], "gap": spec.gap, "cycle": c,
+               "pair_lubrication": getattr(spec.integrator, "lubrication", "")}  # fmt: skip
         for suffix in PARTS:
             if "stress_xy" + suffix in log:
                 cv = complex_viscosity(t, log["stress_xy" + suffix], p.gamma0, p.omega, 1,
@@ -103,11 +108,25 @@ def write_csv(path: pathlib.Path, rows: list[dict]) -> None:
     tmp.replace(path)
 
 
+def merge_kept(path: pathlib.Path, rows: list[dict], present: set[str]) -> list[dict]:
+    """Rows of the CSV at ``path`` for jobs not in ``present``, then ``rows``."""
+    if not path.exists():
+        return rows
+    with open(path, newline="") as f:
+        kept = [r for r in csv.DictReader(f) if r["job"] not in present]
+    for r in kept:  # cycles written before the column: the seed preset (pairs explicit)
+        if "eta_star" in r and not r.get("pair_lubrication"):
+            r["pair_lubrication"] = "explicit"
+    return kept + rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--project", default="seed")
     parser.add_argument("--out", default="results-medium/seed-box")
     parser.add_argument("--frames", type=int, default=10)
+    parser.add_argument("--figure", default="cross_sections.png",
+                        help="file name of the cross-sections figure under --out")  # fmt: skip
     args = parser.parse_args(argv)
     if not (pathlib.Path(args.project) / "workspace").is_dir():
         print(f"seed_box.py: {args.project} holds no signac workspace (give --project)")
@@ -123,9 +142,11 @@ def main(argv=None) -> int:
             rows, lay, labels = stripes(job, spec, confs)
             stripe_rows += rows
             panels.append((spec.gap, confs[-1], lay, labels))
-    write_csv(out / "per_cycle.csv", cycles)
-    if stripe_rows:
-        write_csv(out / "stripes.csv", stripe_rows)
+    present = {job.name[:8] for job, _ in jobs}
+    write_csv(out / "per_cycle.csv", merge_kept(out / "per_cycle.csv", cycles, present))
+    stripe_all = merge_kept(out / "stripes.csv", stripe_rows, present)
+    if stripe_all:
+        write_csv(out / "stripes.csv", stripe_all)
     for r in cycles:
         print(r["job"], r["gap"], r["cycle"], " ".join(f"{r.get('eta_star' + s, np.nan):.3f}"
                                                        for s in PARTS))  # fmt: skip
@@ -165,8 +186,8 @@ def main(argv=None) -> int:
                 ax.set_ylabel("z [a]")
                 fig.colorbar(coll, ax=ax, shrink=0.7, label="y / 2a")
         fig.tight_layout()
-        fig.savefig(out / "cross_sections.png", dpi=80)
-        print("wrote", out / "cross_sections.png")
+        fig.savefig(out / args.figure, dpi=80)
+        print("wrote", out / args.figure)
     return 0
 
 
