@@ -107,14 +107,21 @@ class OverdampedSolve:
         R, self._couplings = resistance_matrix(pos, rad, box, self.lub,
                                                self._suspension_pairs(box),
                                                squeeze_network=True)  # fmt: skip
-        drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
-                                np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
         if self.load is not None:
             self._couplings = None
+            drag = np.column_stack([np.repeat(self.drag_t[:, None], 3, 1),
+                                    np.repeat(self.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
             return self._loaded_system(t, R, drag), ev, u_inf, w_inf
+        # the drags and the wall terms live on the diagonal 6x6 blocks, which the assembled
+        # matrix stores: added in place (a sparse sum would copy the matrix twice)
+        blocks = np.zeros((self.n, 6, 6))
+        d = np.arange(3)
+        blocks[:, d, d] = self.drag_t[:, None]
+        blocks[:, d + 3, d + 3] = self.drag_r[:, None]
         if self.wall_lub.enabled and not self.spec.bulk:
-            R = R + self._wall_resistance(t)
-        return (R + scipy.sparse.diags(drag)).tocsr(), ev, u_inf, w_inf
+            blocks += self._wall_blocks(t)
+        _core.csr_add_diagonal_blocks(R.indptr, R.indices, R.data, blocks)
+        return R, ev, u_inf, w_inf
 
     def _loaded_system(self, t: float, R, drag) -> scipy.sparse.csr_matrix:
         """The (6N + 1) system of a load-controlled gap.
@@ -176,9 +183,9 @@ class OverdampedSolve:
         driven = self.evaluate(u_inf + Uc[:, :3], w_inf + Uc[:, 3:], t, gap_rate=w_contact)
         return u_inf + U[:, :3], w_inf + U[:, 3:], driven.virial_hydro - ev.virial_hydro
 
-    def _wall_resistance(self, t: float):
-        """Diagonal resistance blocks of the suspension from lubrication with the walls."""
-        total = scipy.sparse.csr_matrix((6 * self.n, 6 * self.n))
+    def _wall_blocks(self, t: float) -> np.ndarray:
+        """The suspension's diagonal resistance blocks (N, 6, 6) from lubrication with walls."""
+        total = np.zeros((self.n, 6, 6))
         for partners in self._wall_partners(t):
             if partners is None:
                 continue
@@ -186,8 +193,8 @@ class OverdampedSolve:
             cpos = np.vstack([self.positions, ppos])
             crad = np.concatenate([self.radii, prad])
             mobile = np.arange(len(crad)) < self.n
-            total = total + resistance_matrix(cpos, crad, self.box_at(t), self.wall_lub, pairs,
-                                              mobile=mobile)  # fmt: skip
+            W = resistance_matrix(cpos, crad, self.box_at(t), self.wall_lub, pairs, mobile=mobile)
+            total += _core.csr_diagonal_blocks(W.indptr, W.indices, W.data)
         return total
 
 

@@ -146,6 +146,28 @@ inline void block_jacobi_apply(std::size_t n_blocks, const double* inv, const do
     });
 }
 
+// Adds blocks[b] (n_blocks x 36, row-major) to the 6x6 diagonal blocks of a CSR matrix of
+// 6 n_blocks rows whose structure holds them (the resistance assembly writes every
+// diagonal block); false if an entry of a diagonal block is missing from the structure.
+inline bool csr_add_diagonal_blocks(std::size_t n_blocks, const int32_t* indptr,
+                                    const int32_t* indices, double* data, const double* blocks) {
+    for (std::size_t b = 0; b < n_blocks; ++b)
+        for (int d = 0; d < 6; ++d) {
+            const std::size_t row = 6 * b + d;
+            int found = 0;
+            for (int32_t q = indptr[row]; q < indptr[row + 1]; ++q) {
+                const std::size_t col = static_cast<std::size_t>(indices[q]);
+                if (col / 6 == b) {
+                    data[q] += blocks[36 * b + 6 * d + col % 6];
+                    ++found;
+                }
+            }
+            if (found != 6)
+                return false;
+        }
+    return true;
+}
+
 // Solves A x = b, A symmetric positive definite in CSR form (6 n_blocks rows, per sphere
 // v then w), by flexible CG preconditioned by the squeeze network: A's diagonal 6x6
 // blocks plus the squeeze couplings between spheres (core/squeeze_network.hpp). x: in, the

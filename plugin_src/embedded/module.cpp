@@ -323,6 +323,42 @@ NB_MODULE(_core, m) {
         "Inverses (n/6, 6, 6) of the 6x6 diagonal blocks of a CSR matrix, on threads.");
 
     m.def(
+        "csr_diagonal_blocks",
+        [](Index1 indptr, Index1 indices, Array1 data) {
+            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
+            check_csr(indptr, indices, data, n);
+            if (n % 6 != 0)
+                throw std::invalid_argument("csr_diagonal_blocks: rows must come in blocks of 6");
+            std::vector<double> blocks(6 * n);
+            for (std::size_t b = 0; b < n / 6; ++b)
+                diagonal_blocks(n / 6, indptr.data(), indices.data(), data.data(), b,
+                                &blocks[36 * b]);
+            return to_numpy(std::move(blocks), {n / 6, 6, 6});
+        },
+        "indptr"_a, "indices"_a, "data"_a,
+        "The 6x6 diagonal blocks (n/6, 6, 6) of a CSR matrix (int32 indices).");
+
+    m.def(
+        "csr_add_diagonal_blocks",
+        [](Index1 indptr, Index1 indices, nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu> data,
+           nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu> blocks) {
+            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
+            if (indptr.shape(0) != n + 1 || indices.shape(0) != data.shape(0) ||
+                static_cast<std::size_t>(indptr.data()[n]) != data.shape(0))
+                throw std::invalid_argument("csr: indptr must run from 0 to the number of entries");
+            if (n % 6 != 0 || blocks.shape(0) != n / 6 || blocks.shape(1) != 6 ||
+                blocks.shape(2) != 6)
+                throw std::invalid_argument(
+                    "csr_add_diagonal_blocks: expected 6 n rows and blocks of shape (n, 6, 6)");
+            if (!csr_add_diagonal_blocks(n / 6, indptr.data(), indices.data(), data.data(),
+                                         blocks.data()))
+                throw std::invalid_argument(
+                    "csr_add_diagonal_blocks: the matrix does not store every diagonal block");
+        },
+        "indptr"_a, "indices"_a, "data"_a, "blocks"_a,
+        "data += blocks on the 6x6 diagonal blocks of a CSR matrix, in place.");
+
+    m.def(
         "squeeze_network_cg",
         [](Index1 indptr, Index1 indices, Array1 data, Index1 coupling_i, Index1 coupling_j,
            Array2 coupling_b, Array1 b, Array1 x0, double rtol, int max_iter,

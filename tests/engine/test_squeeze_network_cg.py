@@ -149,3 +149,50 @@ def test_engine_stress_matches_the_direct_solver():
     for solver in ("cholesky", "block_jacobi_cg"):
         np.testing.assert_allclose(runs["cg"][0], runs[solver][0], atol=1e-9)
         np.testing.assert_allclose(runs["cg"][1], runs[solver][1], atol=1e-6, rtol=1e-6)
+
+
+def test_diagonal_blocks_added_in_place_match_a_sparse_sum():
+    A, _, _ = system(n=120)
+    rng = np.random.default_rng(2)
+    blocks = rng.normal(size=(120, 6, 6))
+    expected = (A + scipy.sparse.block_diag(list(blocks))).toarray()
+    B = A.copy()
+    _core.csr_add_diagonal_blocks(B.indptr, B.indices, B.data, blocks)
+    np.testing.assert_allclose(B.toarray(), expected, rtol=1e-14, atol=1e-12)
+    dense = A.toarray()
+    want = np.stack([dense[6 * p : 6 * p + 6, 6 * p : 6 * p + 6] for p in range(120)])
+    np.testing.assert_array_equal(_core.csr_diagonal_blocks(A.indptr, A.indices, A.data), want)
+    sparse = scipy.sparse.csr_matrix(np.eye(12))  # diagonal blocks not all stored
+    with pytest.raises(ValueError, match="every diagonal block"):
+        _core.csr_add_diagonal_blocks(sparse.indptr, sparse.indices, sparse.data,
+                                      np.zeros((2, 6, 6)))  # fmt: skip
+    with pytest.raises(ValueError, match=r"\(n, 6, 6\)"):
+        _core.csr_add_diagonal_blocks(B.indptr, B.indices, B.data, blocks[:-1])
+
+
+def test_engine_system_is_lubrication_plus_walls_plus_drag():
+    # the overdamped matrix the engine solves, against a sum built here from public pieces
+    spec = ShearCellSpec(gap=4.0, phi=0.45, Lx=8.0, Lz=8.0,
+                         integrator=Overdamped(self_drag=0.3, solver="cg"))  # fmt: skip
+    sim = ShearCell(spec)
+    sim.advance(0.005)
+    t = sim.time
+    A = sim._system(t)[0]
+    box = sim.box_at(t)
+    expected = resistance_matrix(sim.positions, sim.radii, box, sim.lub,
+                                 sim._suspension_pairs(box))  # fmt: skip
+    walls = 0
+    for partners in sim._wall_partners(t):
+        if partners is None:
+            continue
+        pairs, ppos, prad, _, _ = partners
+        full = resistance_matrix(np.vstack([sim.positions, ppos]),
+                                 np.concatenate([sim.radii, prad]), box, sim.wall_lub,
+                                 pairs).toarray()  # fmt: skip
+        expected = expected + full[: 6 * sim.n, : 6 * sim.n]
+        walls += 1
+    assert walls == 2
+    drag = np.column_stack([np.repeat(sim.drag_t[:, None], 3, 1),
+                            np.repeat(sim.drag_r[:, None], 3, 1)]).ravel()  # fmt: skip
+    expected = np.asarray(expected + np.diag(drag))
+    np.testing.assert_allclose(A.toarray(), expected, rtol=1e-13, atol=1e-10)
