@@ -9,6 +9,9 @@ folders hold now (finished or not) and writes, under ``--out``:
   layers (from the pooled density profile) and per layer the buckling analysis of
   :func:`hoomd_confsusp.analysis.buckling.layer_stripes` (wavelength, amplitude, angle to
   the flow, contrast S_u(q*)/<S_u>, mean over the frames, and the largest contrast);
+* ``jobs.csv``: one row per job with a finished rheology analysis: the analysed cycle's
+  |eta*| and its parts, the effective strain and |eta*| with it (``rheology.json``), xi,
+  layers, bridges per frame and regime (``structure.json``), spheres and CPU hours;
 * ``cross_sections.png`` (``--figure``): the x-z plane of every layer of each job's last
   frame, spheres drawn at their size and coloured by height y/2a (the seed's Appendix
   A: buckled stripes show as bands of one colour).
@@ -108,6 +111,32 @@ def write_csv(path: pathlib.Path, rows: list[dict]) -> None:
     tmp.replace(path)
 
 
+def job_row(job: pathlib.Path, spec: ShearCellSpec) -> dict | None:
+    """The analysed cycle's rheology and the structure of a finished job (None if not)."""
+    try:
+        rh = json.loads((job / "rheology.json").read_text())
+    except (OSError, ValueError):
+        return None
+    try:
+        st = json.loads((job / "structure.json").read_text())
+    except (OSError, ValueError):
+        st = {}
+    eff = rh.get("effective_strain") or {}
+    row = {"job": job.name[:8], "gap": spec.gap,
+           "pair_lubrication": getattr(spec.integrator, "lubrication", ""),
+           "n_particles": int(rh.get("n_particles", 0)),
+           "n_wall_particles": int(rh.get("n_wall_particles", 0)),
+           "eta_star": rh.get("eta_star"), "eta_star_hydro": rh.get("eta_star_hydro"),
+           "eta_star_contact": rh.get("eta_star_contact"),
+           "gamma_ratio": eff.get("gamma_ratio") if eff.get("available") else None,
+           "eta_star_effective": rh.get("eta_star_effective"),
+           "xi": st.get("xi"), "xi_frame_mean": st.get("xi_frame_mean"),
+           "n_layers": st.get("n_layers"), "n_bridges": st.get("n_bridges"),
+           "n_bridges_std": st.get("n_bridges_std"), "regime": st.get("regime"),
+           "cpu_h": float(rh.get("cpu_time_s", 0.0)) / 3600.0}  # fmt: skip
+    return row
+
+
 def merge_kept(path: pathlib.Path, rows: list[dict], present: set[str]) -> list[dict]:
     """Rows of the CSV at ``path`` for jobs not in ``present``, then ``rows``."""
     if not path.exists():
@@ -134,9 +163,11 @@ def main(argv=None) -> int:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     jobs = started_jobs(pathlib.Path(args.project))
-    cycles, stripe_rows, panels = [], [], []
+    cycles, stripe_rows, panels, job_rows = [], [], [], []
     for job, spec in jobs:
         cycles += per_cycle(job, spec)
+        if (row := job_row(job, spec)) is not None:
+            job_rows.append(row)
         if spec.gap is not None and (job / "trajectory.gsd").exists():
             confs = last_frames(job, args.frames)
             rows, lay, labels = stripes(job, spec, confs)
@@ -144,6 +175,9 @@ def main(argv=None) -> int:
             panels.append((spec.gap, confs[-1], lay, labels))
     present = {job.name[:8] for job, _ in jobs}
     write_csv(out / "per_cycle.csv", merge_kept(out / "per_cycle.csv", cycles, present))
+    job_all = merge_kept(out / "jobs.csv", job_rows, present)
+    if job_all:
+        write_csv(out / "jobs.csv", job_all)
     stripe_all = merge_kept(out / "stripes.csv", stripe_rows, present)
     if stripe_all:
         write_csv(out / "stripes.csv", stripe_all)
