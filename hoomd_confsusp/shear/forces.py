@@ -44,10 +44,11 @@ class Forces:
     """
 
     def evaluate(self, vel: np.ndarray, omg: np.ndarray, t: float,
-                 gap_rate: float = 0.0) -> Evaluation:  # fmt: skip
+                 gap_rate: float = 0.0, wall_partners=None) -> Evaluation:  # fmt: skip
         """All forces on the suspension for velocities (vel, omg) at time t.
 
         ``gap_rate``: the walls moving apart at dH/dt (a load-controlled gap).
+        ``wall_partners``: ``self._wall_partners(t, gap_rate)`` if the caller has it.
         """
         pos, rad = self.positions, self.radii
         box = self.box_at(t)
@@ -59,7 +60,9 @@ class Forces:
         ov_sum, ov_max, n_c = ss.overlap_mean * ss.n_contacts, ss.overlap_max, ss.n_contacts
         walls_force = [np.zeros(3), np.zeros(3)]
         walls_contact_y = [0.0, 0.0]
-        for side, partners in enumerate(self._wall_partners(t, gap_rate)):
+        if wall_partners is None:
+            wall_partners = self._wall_partners(t, gap_rate)
+        for side, partners in enumerate(wall_partners):
             if partners is None:
                 continue
             pairs, ppos, prad, pvel, lever = partners

@@ -101,7 +101,8 @@ class OverdampedSolve:
         pos, rad = self.positions, self.radii
         box = self.box_at(t)
         u_inf, w_inf = self.imposed_flow(pos, t)
-        ev = self.evaluate(u_inf, w_inf, t)  # hydrodynamic forces of the affine motion
+        partners = self._wall_partners(t)  # for the forces and the wall blocks both
+        ev = self.evaluate(u_inf, w_inf, t, wall_partners=partners)  # of the affine motion
         # the squeeze couplings precondition the CG path (squeeze_network.hpp); the
         # loaded system has one more unknown and solves otherwise
         R, self._couplings = resistance_matrix(pos, rad, box, self.lub,
@@ -119,7 +120,7 @@ class OverdampedSolve:
         blocks[:, d, d] = self.drag_t[:, None]
         blocks[:, d + 3, d + 3] = self.drag_r[:, None]
         if self.wall_lub.enabled and not self.spec.bulk:
-            blocks += self._wall_blocks(t)
+            blocks += self._wall_blocks(t, partners)
         _core.csr_add_diagonal_blocks(R.indptr, R.indices, R.data, blocks)
         return R, ev, u_inf, w_inf
 
@@ -183,10 +184,10 @@ class OverdampedSolve:
         driven = self.evaluate(u_inf + Uc[:, :3], w_inf + Uc[:, 3:], t, gap_rate=w_contact)
         return u_inf + U[:, :3], w_inf + U[:, 3:], driven.virial_hydro - ev.virial_hydro
 
-    def _wall_blocks(self, t: float) -> np.ndarray:
+    def _wall_blocks(self, t: float, wall_partners) -> np.ndarray:
         """The suspension's diagonal resistance blocks (N, 6, 6) from lubrication with walls."""
         total = np.zeros((self.n, 6, 6))
-        for partners in self._wall_partners(t):
+        for partners in wall_partners:
             if partners is None:
                 continue
             pairs, ppos, prad, _, _ = partners
