@@ -137,15 +137,29 @@ def job_row(job: pathlib.Path, spec: ShearCellSpec) -> dict | None:
     return row
 
 
+def preset_schemes() -> dict[str, str]:
+    """Job id (first 8 characters) -> pair-lubrication scheme, for the two seed presets."""
+    from signac.job import calc_id
+
+    from hoomd_confsusp.workflow import presets
+
+    out = {}
+    for name in ("seed", "seed_all_implicit"):
+        for s in presets.get_preset(name, replicas=1):
+            out[calc_id(s.to_dict())[:8]] = s.integrator.lubrication
+    return out
+
+
 def merge_kept(path: pathlib.Path, rows: list[dict], present: set[str]) -> list[dict]:
     """Rows of the CSV at ``path`` for jobs not in ``present``, then ``rows``."""
     if not path.exists():
         return rows
     with open(path, newline="") as f:
         kept = [r for r in csv.DictReader(f) if r["job"] not in present]
-    for r in kept:  # cycles written before the column: the seed preset (pairs explicit)
+    schemes = preset_schemes()
+    for r in kept:  # rows written before the column: the scheme of the preset the job is of
         if "eta_star" in r and not r.get("pair_lubrication"):
-            r["pair_lubrication"] = "explicit"
+            r["pair_lubrication"] = schemes.get(r["job"], "")
     return kept + rows
 
 
