@@ -12,6 +12,10 @@ folders hold now (finished or not) and writes, under ``--out``:
 * ``jobs.csv``: one row per job with a finished rheology analysis: the analysed cycle's
   |eta*| and its parts, the effective strain and |eta*| with it (``rheology.json``), xi,
   layers, bridges per frame and regime (``structure.json``), spheres and CPU hours;
+* ``series.csv`` and ``viscosity_vs_gap.png``: per confined job, |eta*| over cycles
+  3-10 (mean and standard error of the per-cycle values) over its preset's bulk (the
+  same cycles), with the effective strain where ``jobs.csv`` has it, against H/2a,
+  beside the medium study's (16a) series from ``--medium`` (its ``results.csv``);
 * ``cross_sections.png`` (``--figure``): the x-z plane of every layer of each job's last
   frame, spheres drawn at their size and coloured by height y/2a (the seed's Appendix
   A: buckled stripes show as bands of one colour).
@@ -150,6 +154,81 @@ def preset_schemes() -> dict[str, str]:
     return out
 
 
+def series(cycles: list[dict], job_rows: list[dict], first_cycle: int = 3) -> list[dict]:
+    """Per job: |eta*| over cycles >= first_cycle, normalised by its preset's bulk job."""
+    per_job: dict[str, list[dict]] = {}
+    for r in cycles:
+        per_job.setdefault(r["job"], []).append(r)
+    stats = {}
+    for job, rs in per_job.items():
+        vals = np.array([float(r["eta_star"]) for r in rs if int(r["cycle"]) >= first_cycle])
+        contact = [float(r["eta_star_contact"]) for r in rs if int(r["cycle"]) >= first_cycle]
+        if len(vals) < 2:
+            continue
+        gap = rs[0]["gap"]
+        stats[job] = {"job": job, "gap": float(gap) if gap not in ("", None) else None,
+                      "pair_lubrication": rs[0].get("pair_lubrication", ""),
+                      "cycles": len(vals), "eta_star": float(vals.mean()),
+                      "eta_star_err": float(vals.std(ddof=1) / np.sqrt(len(vals))),
+                      "contact_share": float(np.mean(contact) / vals.mean())}  # fmt: skip
+    bulk = {}
+    for s in stats.values():  # the bulk of each scheme: the mean over its bulk jobs
+        if s["gap"] is None:
+            bulk.setdefault(s["pair_lubrication"], []).append(s)
+    info = {r["job"]: r for r in job_rows}
+    out = []
+    for s in sorted(stats.values(), key=lambda s: (s["gap"] is not None, s["gap"] or 0.0)):
+        if s["gap"] is None or s["pair_lubrication"] not in bulk:
+            continue
+        b = bulk[s["pair_lubrication"]]
+        eb = float(np.mean([x["eta_star"] for x in b]))
+        eb_err = float(np.sqrt(sum(x["eta_star_err"] ** 2 for x in b)) / len(b))
+        rel = s["eta_star"] / eb
+        err = rel * float(np.hypot(s["eta_star_err"] / s["eta_star"], eb_err / eb))
+        s.update(eta_bulk=eb, eta_rel=rel, eta_rel_err=err)
+        ratio = info.get(s["job"], {}).get("gamma_ratio")
+        if ratio not in (None, ""):
+            s["gamma_ratio"] = float(ratio)
+            s["eta_eff_rel"] = rel / float(ratio)
+        out.append(s)
+    return out
+
+
+def plot_series(rows: list[dict], medium_csv: pathlib.Path | None, path: pathlib.Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    g = np.array([r["gap"] for r in rows])
+    ax.errorbar(g, [r["eta_rel"] for r in rows], [r["eta_rel_err"] for r in rows], fmt="o-",
+                color="C0", label="60a walls (seed model, inertial)")  # fmt: skip
+    eff = [r for r in rows if "eta_eff_rel" in r]
+    if eff:
+        bx.plot([r["gap"] for r in eff], [r["eta_eff_rel"] for r in eff], "o-", color="C0",
+                label="60a walls")  # fmt: skip
+    if medium_csv is not None and medium_csv.exists():
+        with open(medium_csv, newline="") as f:  # the monodisperse phi = 0.52 series
+            med = [r for r in csv.DictReader(f)
+                   if r["phi"] == "0.52" and r["r"] == "0" and r["gap"]]  # fmt: skip
+        med = sorted(med, key=lambda r: float(r["gap"]))
+        mg = [float(r["gap"]) for r in med if float(r["gap"]) <= 6.5]
+        ax.plot(mg, [float(r["eta_rel"]) for r in med if float(r["gap"]) <= 6.5], "s--",
+                color="C1", ms=4, label="16a walls (medium, overdamped)")  # fmt: skip
+        me = [r for r in med if float(r["gap"]) <= 6.5 and r.get("eta_eff_rel") not in ("", None)]
+        bx.plot([float(r["gap"]) for r in me], [float(r["eta_eff_rel"]) for r in me], "s--",
+                color="C1", ms=4, label="16a walls (medium)")  # fmt: skip
+    ax.set_ylabel("|eta*| / eta_bulk (imposed strain)")
+    bx.set_ylabel("|eta*| / eta_bulk (effective strain)")
+    for a in (ax, bx):
+        a.set_xlabel("H / 2a")
+        a.legend(fontsize=8)
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
 def merge_kept(path: pathlib.Path, rows: list[dict], present: set[str]) -> list[dict]:
     """Rows of the CSV at ``path`` for jobs not in ``present``, then ``rows``."""
     if not path.exists():
@@ -168,6 +247,8 @@ def main(argv=None) -> int:
     parser.add_argument("--project", default="seed")
     parser.add_argument("--out", default="results-medium/seed-box")
     parser.add_argument("--frames", type=int, default=10)
+    parser.add_argument("--medium", default="results-medium/results.csv",
+                        help="the medium study's results.csv, drawn for comparison")  # fmt: skip
     parser.add_argument("--figure", default="cross_sections.png",
                         help="file name of the cross-sections figure under --out")  # fmt: skip
     args = parser.parse_args(argv)
@@ -188,10 +269,15 @@ def main(argv=None) -> int:
             stripe_rows += rows
             panels.append((spec.gap, confs[-1], lay, labels))
     present = {job.name[:8] for job, _ in jobs}
-    write_csv(out / "per_cycle.csv", merge_kept(out / "per_cycle.csv", cycles, present))
+    cycles_all = merge_kept(out / "per_cycle.csv", cycles, present)
+    write_csv(out / "per_cycle.csv", cycles_all)
     job_all = merge_kept(out / "jobs.csv", job_rows, present)
     if job_all:
         write_csv(out / "jobs.csv", job_all)
+    rows = series(cycles_all, job_all or [])
+    if rows:
+        write_csv(out / "series.csv", rows)
+        plot_series(rows, pathlib.Path(args.medium), out / "viscosity_vs_gap.png")
     stripe_all = merge_kept(out / "stripes.csv", stripe_rows, present)
     if stripe_all:
         write_csv(out / "stripes.csv", stripe_all)
