@@ -333,8 +333,8 @@ class Overdamped:
             per step makes converge in a few iterations; refactorised when they do
             not), ``"cg"`` (conjugate gradients, warm-started, preconditioned by the
             squeeze network: each sphere's 6x6 block plus the squeeze couplings between
-            spheres, plugin_src/core/squeeze_network.hpp; about 10 iterations per
-            step), ``"block_jacobi_cg"`` (the same with the 6x6 blocks alone, 100-150
+            spheres, plugin_src/core/squeeze_network.hpp; 14-20 iterations per
+            step), ``"block_jacobi_cg"`` (the same with the 6x6 blocks alone, about 130
             iterations; kept for comparison), or ``"auto"``: CG above 250 spheres
             when self_drag >= 0.1 (the drag bounds the spectrum from below), else the
             reused Cholesky factor (see benchmarks/bench_sparse_solvers.py: CHOLMOD's

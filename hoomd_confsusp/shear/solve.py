@@ -301,8 +301,8 @@ def solve_spd(A: scipy.sparse.csr_matrix, b: np.ndarray, integrator, x0=None, n=
     needs more than its ``max_iterations``), to relative residual ``integrator.tolerance``;
     ``"cg"``: conjugate gradients warm-started from ``x0``, preconditioned by the squeeze
     network when ``couplings`` (a :class:`~hoomd_confsusp.forces.SqueezeCouplings` of A)
-    are given (flexible CG in the compiled module; about 10 iterations where block Jacobi
-    needs 100-150), else by the 6x6 diagonal blocks; ``"block_jacobi_cg"``: always the
+    are given (flexible CG in the compiled module; 14-20 iterations where block Jacobi
+    needs about 130 at N = 2000), else by the 6x6 diagonal blocks; ``"block_jacobi_cg"``: always the
     latter (for comparison). A failed iterative solve falls back to the direct one.
     ``"auto"``: ``"cg"`` above 1500 unknowns when the one-body drag is at least 0.1 (it
     bounds the spectrum from below), else the reused factor (direct when no ``factor`` is
