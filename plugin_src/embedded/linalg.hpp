@@ -89,11 +89,10 @@ inline bool invert6(double* a, double* inv) {
     return true;
 }
 
-// The 6x6 diagonal blocks (n_blocks x 36, row-major) of a CSR matrix of 6 n_blocks rows
-// (entries outside them ignored; a repeated entry counts once, the last).
-inline void diagonal_blocks(std::size_t n_blocks, const int32_t* indptr, const int32_t* indices,
-                            const double* data, std::size_t b, double* a) {
-    (void)n_blocks;
+// The 6x6 diagonal block b (36, row-major) of a CSR matrix of 6 rows per block (entries
+// outside it ignored; a repeated entry counts once, the last).
+inline void diagonal_blocks(const int32_t* indptr, const int32_t* indices, const double* data,
+                            std::size_t b, double* a) {
     for (int k = 0; k < 36; ++k)
         a[k] = 0.0;
     for (int d = 0; d < 6; ++d) {
@@ -117,7 +116,7 @@ inline std::vector<double> block_jacobi_inverse(std::size_t n_blocks, const int3
     parallel_for(n_blocks, threads, kMatvecGrain / 6, [&](std::size_t begin, std::size_t end) {
         double a[36];
         for (std::size_t b = begin; b < end; ++b) {
-            diagonal_blocks(n_blocks, indptr, indices, data, b, a);
+            diagonal_blocks(indptr, indices, data, b, a);
             singular[b] = !invert6(a, &inv[36 * b]);
         }
     });
@@ -182,7 +181,7 @@ squeeze_network_cg(std::size_t n_blocks, const int32_t* indptr, const int32_t* i
     const std::size_t dim = 6 * n_blocks;
     std::vector<double> diag(36 * n_blocks);
     for (std::size_t p = 0; p < n_blocks; ++p)
-        diagonal_blocks(n_blocks, indptr, indices, data, p, &diag[36 * p]);
+        diagonal_blocks(indptr, indices, data, p, &diag[36 * p]);
     SqueezeNetworkPreconditioner network;
     network.inner_rtol = inner_rtol;
     if (!network.prepare(diag.data(), n_blocks, std::move(couplings)))

@@ -61,7 +61,8 @@ void check_mobile_index(const Index1& index) {
 
 // The row pointers of a square CSR matrix of n rows, checked so that every row's entries
 // lie within data (the column indices are checked where they are used).
-void check_csr(const Index1& indptr, const Index1& indices, const Array1& data, std::size_t n) {
+template <class Data>
+void check_csr(const Index1& indptr, const Index1& indices, const Data& data, std::size_t n) {
     if (indptr.shape(0) != n + 1 || indices.shape(0) != data.shape(0))
         throw std::invalid_argument("csr: indptr must have n + 1 entries and indices as many as "
                                     "data");
@@ -71,6 +72,17 @@ void check_csr(const Index1& indptr, const Index1& indices, const Array1& data, 
     for (std::size_t r = 0; r < n; ++r)
         if (p[r + 1] < p[r])
             throw std::invalid_argument("csr: indptr must not decrease");
+}
+
+// A checked CSR matrix (check_csr) of 6 rows per sphere: its number of 6x6 blocks.
+template <class Data>
+std::size_t check_block_csr(const Index1& indptr, const Index1& indices, const Data& data,
+                            const char* who) {
+    const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
+    check_csr(indptr, indices, data, n);
+    if (n % 6 != 0)
+        throw std::invalid_argument(std::string(who) + ": rows must come in blocks of 6");
+    return n / 6;
 }
 
 LubricationParams make_lub(double viscosity, double h_min, double h_max, int gap_scale, int form,
@@ -307,17 +319,14 @@ NB_MODULE(_core, m) {
     m.def(
         "block_jacobi_inverse",
         [](Index1 indptr, Index1 indices, Array1 data) {
-            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
-            check_csr(indptr, indices, data, n);
-            if (n % 6 != 0)
-                throw std::invalid_argument("block_jacobi_inverse: rows must come in blocks of 6");
+            const std::size_t nb_ = check_block_csr(indptr, indices, data, "block_jacobi_inverse");
             std::vector<double> inv;
             {
                 nb::gil_scoped_release release;
-                inv = block_jacobi_inverse(n / 6, indptr.data(), indices.data(), data.data(),
+                inv = block_jacobi_inverse(nb_, indptr.data(), indices.data(), data.data(),
                                            num_threads());
             }
-            return to_numpy(std::move(inv), {n / 6, 6, 6});
+            return to_numpy(std::move(inv), {nb_, 6, 6});
         },
         "indptr"_a, "indices"_a, "data"_a,
         "Inverses (n/6, 6, 6) of the 6x6 diagonal blocks of a CSR matrix, on threads.");
@@ -325,15 +334,11 @@ NB_MODULE(_core, m) {
     m.def(
         "csr_diagonal_blocks",
         [](Index1 indptr, Index1 indices, Array1 data) {
-            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
-            check_csr(indptr, indices, data, n);
-            if (n % 6 != 0)
-                throw std::invalid_argument("csr_diagonal_blocks: rows must come in blocks of 6");
-            std::vector<double> blocks(6 * n);
-            for (std::size_t b = 0; b < n / 6; ++b)
-                diagonal_blocks(n / 6, indptr.data(), indices.data(), data.data(), b,
-                                &blocks[36 * b]);
-            return to_numpy(std::move(blocks), {n / 6, 6, 6});
+            const std::size_t nb_ = check_block_csr(indptr, indices, data, "csr_diagonal_blocks");
+            std::vector<double> blocks(36 * nb_);
+            for (std::size_t b = 0; b < nb_; ++b)
+                diagonal_blocks(indptr.data(), indices.data(), data.data(), b, &blocks[36 * b]);
+            return to_numpy(std::move(blocks), {nb_, 6, 6});
         },
         "indptr"_a, "indices"_a, "data"_a,
         "The 6x6 diagonal blocks (n/6, 6, 6) of a CSR matrix (int32 indices).");
@@ -342,15 +347,12 @@ NB_MODULE(_core, m) {
         "csr_add_diagonal_blocks",
         [](Index1 indptr, Index1 indices, nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu> data,
            nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu> blocks) {
-            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
-            if (indptr.shape(0) != n + 1 || indices.shape(0) != data.shape(0) ||
-                static_cast<std::size_t>(indptr.data()[n]) != data.shape(0))
-                throw std::invalid_argument("csr: indptr must run from 0 to the number of entries");
-            if (n % 6 != 0 || blocks.shape(0) != n / 6 || blocks.shape(1) != 6 ||
-                blocks.shape(2) != 6)
+            const std::size_t nb_ =
+                check_block_csr(indptr, indices, data, "csr_add_diagonal_blocks");
+            if (blocks.shape(0) != nb_ || blocks.shape(1) != 6 || blocks.shape(2) != 6)
                 throw std::invalid_argument(
                     "csr_add_diagonal_blocks: expected 6 n rows and blocks of shape (n, 6, 6)");
-            if (!csr_add_diagonal_blocks(n / 6, indptr.data(), indices.data(), data.data(),
+            if (!csr_add_diagonal_blocks(nb_, indptr.data(), indices.data(), data.data(),
                                          blocks.data()))
                 throw std::invalid_argument(
                     "csr_add_diagonal_blocks: the matrix does not store every diagonal block");
@@ -363,16 +365,14 @@ NB_MODULE(_core, m) {
         [](Index1 indptr, Index1 indices, Array1 data, Index1 coupling_i, Index1 coupling_j,
            Array2 coupling_b, Array1 b, Array1 x0, double rtol, int max_iter,
            double inner_rtol) {
-            const std::size_t n = indptr.shape(0) > 0 ? indptr.shape(0) - 1 : 0;
-            check_csr(indptr, indices, data, n);
-            if (n % 6 != 0)
-                throw std::invalid_argument("squeeze_network_cg: rows must come in blocks of 6");
+            const std::size_t blocks = check_block_csr(indptr, indices, data, "squeeze_network_cg");
+            const std::size_t n = 6 * blocks;
             for (std::size_t q = 0; q < indices.shape(0); ++q)
                 if (indices.data()[q] < 0 || static_cast<std::size_t>(indices.data()[q]) >= n)
                     throw std::invalid_argument("csr: column index out of range");
             if (b.shape(0) != n || x0.shape(0) != n)
                 throw std::invalid_argument("squeeze_network_cg: b and x0: one entry per row");
-            const std::size_t k = coupling_i.shape(0), blocks = n / 6;
+            const std::size_t k = coupling_i.shape(0);
             if (coupling_j.shape(0) != k || coupling_b.shape(0) != k || coupling_b.shape(1) != 3)
                 throw std::invalid_argument(
                     "squeeze_network_cg: coupling_i (K,), coupling_j (K,), coupling_b (K, 3)");

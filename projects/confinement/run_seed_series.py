@@ -10,8 +10,10 @@ Run:  nohup nice -n 5 python run_seed_series.py --gaps bulk 2.0 2.75 3.25 2.25 4
 
 Then ``python seed_box.py --project seed --out results-medium/seed-box`` reads what the
 jobs hold. Job folders are not committed (``seed/`` is ignored); ``--stash DIR`` copies
-the folders of unfinished jobs to DIR (to commit them) and ``--unstash DIR`` copies them
-back before running, so a job can go on in a later checkout.
+the folders of unfinished jobs to DIR and ``--unstash DIR`` copies them back before
+running, so a job can go on in a later checkout from a copy kept outside the repository
+(a confined job's folder holds 0.8-1.0 GB of trajectory: the wall particles are written
+in every frame; too large to commit).
 """
 
 from __future__ import annotations

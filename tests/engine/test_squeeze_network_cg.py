@@ -168,6 +168,12 @@ def test_diagonal_blocks_added_in_place_match_a_sparse_sum():
                                       np.zeros((2, 6, 6)))  # fmt: skip
     with pytest.raises(ValueError, match=r"\(n, 6, 6\)"):
         _core.csr_add_diagonal_blocks(B.indptr, B.indices, B.data, blocks[:-1])
+    corrupt = B.indptr.copy()
+    corrupt[1] = corrupt[-1] + 100  # a row reaching past the entries: refused, nothing read
+    before = B.data.copy()
+    with pytest.raises(ValueError, match="csr: indptr"):
+        _core.csr_add_diagonal_blocks(corrupt, B.indices, B.data, blocks)
+    np.testing.assert_array_equal(B.data, before)
 
 
 def test_engine_system_is_lubrication_plus_walls_plus_drag():
