@@ -16,7 +16,8 @@ target_include_directories(confsusp_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/p
 nanobind_add_module(_core NB_STATIC
   plugin_src/embedded/module.cpp
   plugin_src/embedded/brownian_bindings.cpp
-  plugin_src/embedded/dynamics_bindings.cpp)
+  plugin_src/embedded/dynamics_bindings.cpp
+  plugin_src/embedded/stokesian_bindings.cpp)
 target_link_libraries(_core PRIVATE confsusp_core Threads::Threads)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(_core PRIVATE -O3 -Wall -Wextra)

@@ -30,9 +30,11 @@ window's grid points per particle:
 
    and the source is ``g^(k) - (k^2/6) h^(k)``, which carries the Faxen factors
    ``t_j`` and ``tau_j`` exactly (the ``k^2`` is applied on the grid, not through
-   Laplacian windows, whose aliasing error is amplified by ``(a k_grid)^2``). Four
-   window functions per particle (``w``, ``grad w``) are held in one sparse matrix built
-   once per configuration.
+   Laplacian windows, whose aliasing error is amplified by ``(a k_grid)^2``). The four
+   window functions of a particle (``w``, ``grad w``) are evaluated at every product in
+   the compiled module (``plugin_src/core/gaussian_window.hpp``); ``kernel="sparse"``
+   stores them once in a sparse matrix instead (the earlier implementation, the tests'
+   reference).
 2. FFT the six components, form the source, multiply by ``phi(k)/(k^2 V)
    (I - khat khat)`` divided by the squared window transform ``w^(k)^2`` (the window is
    applied once when spreading and once when gathering), and inverse FFT ``u`` and
@@ -64,11 +66,15 @@ reciprocal part differs from the direct sum, relative to the full mobility produ
 with the grid wavenumber), which is why the default ``xi`` of :mod:`.matrixfree` is
 capped at ``0.8 / a_max``.
 
-Costs per product: ``4 N n_w`` window values times six components to spread and as
-many to gather (memory-bound: the stored values are streamed, so ``n_w`` sets the
-cost; particles are stored in grid order for cache locality), six real FFTs forward and
-six back on 7-smooth grid sizes. Memory: the sparse window matrix, ``4 N n_w`` doubles
-and int32 indices (0.19 GB for N = 2800 at window_tol 1e-6).
+Costs per product: ``N n_w`` window points times six components to spread and as many
+to gather, two or three multiply-adds each (particles visited in grid order for cache
+locality), six real FFTs forward and six back on 7-smooth grid sizes. Measured (N = 500,
+phi = 0.52, one thread, the compiled windows against the stored sparse matrix): at
+window_tol 1e-4 (n_w = 494, 40^3 grid) 14.9 against 15.0 ms per product (the twelve
+FFTs about 5 ms of it, spreading and gathering about 4); at 1e-6 (n_w = 1437, 45^3) 20.5
+against 32.6 ms. Memory: the grid fields and the
+k-space factors; the sparse kernel adds ``4 N n_w`` doubles and int32 indices (0.19 GB
+for N = 2800 at window_tol 1e-6).
 """
 
 from __future__ import annotations
@@ -76,6 +82,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft as sfft
 import scipy.sparse as sp
+
+from hoomd_confsusp import _core
 
 from .rpy import STRESSLET_BASIS
 
@@ -186,6 +194,11 @@ class SpectralEwaldReciprocal:
         radius: Override the spherical cut-off radius (grid spacings; ``inf``: the cube).
         grid: Override the grid shape ``(M_1, M_2, M_3)``.
 
+        kernel: ``"compiled"`` (default): the windows are evaluated on the fly in the
+            compiled module (``plugin_src/core/gaussian_window.hpp``) at every product;
+            ``"sparse"``: they are stored once in a sparse matrix and streamed (the
+            earlier implementation, kept as the tests' independent reference).
+
     Raises:
         ValueError: the grid cannot resolve ``k_cut`` (Nyquist inside the cut-off
             sphere), the support exceeds the grid or is below 2, or ``sigma`` is not
@@ -206,6 +219,7 @@ class SpectralEwaldReciprocal:
         grid=None,
         oversampling=1.0,
         radius=None,
+        kernel="compiled",
     ):
         self.x = np.asarray(positions, dtype=float).reshape(-1, 3)
         n = self.x.shape[0]
@@ -242,7 +256,16 @@ class SpectralEwaldReciprocal:
                     f"vector {d}; use a smaller support or a finer grid"
                 )
         self.grid = grid
-        self._build_windows()
+        if kernel not in ("compiled", "sparse"):
+            raise ValueError(f"kernel must be 'compiled' or 'sparse', got {kernel!r}")
+        self.kernel = kernel
+        self._place_particles()
+        if kernel == "sparse":
+            self._build_windows()
+        else:
+            self.window_points = (
+                _core.gaussian_window_points(*self._window_args()) / self.n if self.n else 0.0
+            )
         self._build_multiplier()
 
     @property
@@ -258,10 +281,39 @@ class SpectralEwaldReciprocal:
     @property
     def memory_bytes(self):
         """Memory of the window matrix and the k-space multiplier (bytes)."""
+        grid = self._mult.nbytes * 4  # the multiplier, k^2/6 and khat
+        if self.kernel == "compiled":
+            return int(self._u.nbytes + grid)
         w = self._w
-        return int(w.data.nbytes + w.indices.nbytes + w.indptr.nbytes + self._mult.nbytes * 4)
+        return int(w.data.nbytes + w.indices.nbytes + w.indptr.nbytes + grid)
 
     # -- setup ------------------------------------------------------------------
+    def _place_particles(self):
+        """Grid coordinates of the particles, their grid order and the gradient factors.
+
+        ``u = M s`` (grid units) with ``s = x Hinv`` the fractional coordinates in
+        [0, 1); the particles are ordered by their window's first grid point
+        (lexicographic in the grid), so that consecutive particles touch overlapping
+        grid neighbourhoods and spreading and gathering stay in cache (measured
+        1.3-1.5x faster for N = 2000-4000 than the packing's order; only the
+        summation order changes). ``cd = Hinv M / sigma^2``: the window's Cartesian
+        gradient is ``d_a w = -sum_d cd[a, d] delta_d w``.
+        """
+        M = np.array(self.grid)
+        hinv = np.linalg.inv(self.box.matrix)
+        s = self.x @ hinv
+        s -= np.floor(s)
+        u = s * M  # grid units
+        gm = np.ceil(u - self.support / 2).astype(np.int64) % M
+        self._order = np.argsort((gm[:, 0] * M[1] + gm[:, 1]) * M[2] + gm[:, 2], kind="stable")
+        self._u = np.ascontiguousarray(u[self._order])
+        self._cd = np.ascontiguousarray(hinv * (M / self.sigma**2)[None, :])
+
+    def _window_args(self):
+        """The compiled window kernels' description of the particles and the grid."""
+        return (self._u, np.asarray(self.grid, dtype=np.int64), self.sigma, self.radius,
+                self.support, self._cd)  # fmt: skip
+
     def _build_windows(self, chunk=256):
         """Sparse (4N, M) matrix of the window basis ``w, d_x w, d_y w, d_z w``.
 
@@ -273,24 +325,17 @@ class SpectralEwaldReciprocal:
             w = exp(-|delta|^2 / (2 sigma^2))   for |delta| <= R,
             d_a w = q_a w,   q_a = -sum_d Hinv[a, d] M_d delta_d / sigma^2.
 
-        The particles are ordered by their first grid point (lexicographic in the
-        grid): consecutive rows then touch overlapping grid neighbourhoods, so
-        spreading and gathering stay in cache (measured 1.3-1.5x faster for N =
-        2000-4000 than the packing's order; only the summation order changes).
-        Built in chunks of particles to bound the temporary memory.
+        Rows follow the particles' grid order (:meth:`_place_particles`). Built in
+        chunks of particles to bound the temporary memory.
         """
         n, P, sig = self.n, self.support, self.sigma
         M = np.array(self.grid)
-        hinv = np.linalg.inv(self.box.matrix)
-        s = self.x @ hinv
-        s -= np.floor(s)
-        u = s * M  # grid units
+        order = self._order
+        u = np.empty_like(self._u)
+        u[order] = self._u
         g0 = np.ceil(u - P / 2).astype(np.int64)
         off = np.arange(P)
-        gm = g0 % M
-        order = np.argsort((gm[:, 0] * M[1] + gm[:, 1]) * M[2] + gm[:, 2], kind="stable")
-        self._order = order
-        cd = hinv * (M / sig**2)[None, :]  # (3 Cartesian, 3 fractional)
+        cd = self._cd  # (3 Cartesian, 3 fractional)
         r2 = self.radius**2
         data, cols, counts = [], [], []
         for start in range(0, n, chunk):
@@ -357,6 +402,10 @@ class SpectralEwaldReciprocal:
         self._mult = mult
         self._k2_6 = np.where(keep, k2 / 6, 0.0)
         self._khat = khat
+        # the compiled k-space step's view: one entry (three for khat) per mode
+        self._flat_multiplier = (np.ascontiguousarray(mult).reshape(-1),
+                                 np.ascontiguousarray(self._k2_6).reshape(-1),
+                                 np.ascontiguousarray(khat).reshape(-1, 3))  # fmt: skip
         self.n_modes = int(2 * keep.sum())  # both halves of the spectrum, roughly
 
     # -- products ---------------------------------------------------------------
@@ -399,6 +448,8 @@ class SpectralEwaldReciprocal:
             return np.stack([self.matvec(f[:, c]) for c in range(f.shape[1])], axis=1)
         M = self.grid
         order = self._order
+        if self.kernel == "compiled":
+            return self._matvec_compiled(f)
         c = self._coefficients(f)[order].reshape(4 * self.n, 6)
         gh = (self._wt @ c).reshape(M[0], M[1], M[2], 6)
         gk = sfft.rfftn(gh, axes=(0, 1, 2), workers=1)
@@ -414,4 +465,23 @@ class SpectralEwaldReciprocal:
         del gk
         y = np.empty((self.n, 4, 6))
         y[order] = (self._w @ u.reshape(-1, 6)).reshape(self.n, 4, 6)
+        return self._adjoint(y).reshape(-1)
+
+    def _matvec_compiled(self, f):
+        """The product with the windows evaluated in the compiled module.
+
+        The fields are stored as (M_1, M_2, M_3, 6), the components of a grid point
+        together; the k-space step is one compiled pass over the modes.
+        """
+        args = self._window_args()
+        order = self._order
+        c = np.ascontiguousarray(self._coefficients(f)[order])
+        gh = _core.gaussian_window_spread(args[0], c, *args[1:])
+        gk = np.ascontiguousarray(sfft.rfftn(gh, axes=(0, 1, 2), workers=1))
+        del gh
+        _core.reciprocal_multiply(gk.view(np.float64).reshape(-1), *self._flat_multiplier)
+        u = np.ascontiguousarray(sfft.irfftn(gk, s=self.grid, axes=(0, 1, 2), workers=1))
+        del gk
+        y = np.empty((self.n, 4, 6))
+        y[order] = _core.gaussian_window_gather(args[0], u, *args[1:])
         return self._adjoint(y).reshape(-1)

@@ -34,6 +34,7 @@ using namespace confsusp::bindings;
 // Further groups of bindings live in their own files (one per engine part).
 void register_brownian(nb::module_& m);
 void register_dynamics(nb::module_& m);
+void register_stokesian(nb::module_& m);
 
 namespace {
 
@@ -108,6 +109,7 @@ NB_MODULE(_core, m) {
     m.doc() = "Compiled physics core of hoomd_confsusp (use the Python modules, not this).";
     register_brownian(m);
     register_dynamics(m);
+    register_stokesian(m);
 
     m.def("two_sphere_singular",
           [](double lam, double xi) {

@@ -205,7 +205,76 @@ def test_stokesian_spectral_bad_input(sheared_cell):
         SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut, window_tol=2.0)
     with pytest.raises(ValueError, match="three sizes"):
         SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut, grid=(64, 64))
+    with pytest.raises(ValueError, match="kernel must be"):
+        SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut, kernel="gpu")
     with pytest.raises(ValueError, match="reciprocal must be"):
         RPYOperator(x, a, box, reciprocal="pme")
     with pytest.raises(ValueError, match="method must be"):
         high_frequency_viscosity(x, a, box, method="fast")
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"support": 13}, {"window_tol": 1e-8}, {"window_tol": 1e-4, "grid": (25, 21, 27)}],
+)
+def test_stokesian_compiled_windows_equal_the_sparse_window_matrix(sheared_cell, options):
+    # the windows evaluated on the fly in C++ (gaussian_window.hpp) against the stored
+    # sparse window matrix built in numpy: an independent implementation of the same
+    # operator; the triclinic cell, odd grids and the cube support wrap windows around
+    # the cell's faces
+    x, a, box = sheared_cell
+    mob = RPYMobility(x, a, box, xi=0.8, tol=1e-6)
+    compiled = SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut, **options)
+    sparse = SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut, kernel="sparse", **options)
+    assert compiled.window_points == sparse.window_points
+    f = np.random.default_rng(8).standard_normal((11 * mob.n, 2))
+    ref = sparse.matvec(f)
+    assert np.abs(compiled.matvec(f) - ref).max() < 1e-13 * np.abs(ref).max()
+    assert compiled.memory_bytes < sparse.memory_bytes
+
+
+def test_stokesian_window_spread_and_gather_are_adjoint(sheared_cell):
+    # <spread(c), field> = <c, gather(field)> for any coefficients and field: the two
+    # compiled loops are exact transposes (what keeps the operator symmetric)
+    from hoomd_confsusp import _core
+
+    x, a, box = sheared_cell
+    mob = RPYMobility(x, a, box, xi=0.8, tol=1e-6)
+    se = SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut)
+    u, grid, *rest = se._window_args()
+    rng = np.random.default_rng(9)
+    c = rng.standard_normal((se.n, 4, 6))
+    field = rng.standard_normal((*se.grid, 6))
+    lhs = np.vdot(_core.gaussian_window_spread(u, c, grid, *rest), field)
+    rhs = np.vdot(c, _core.gaussian_window_gather(u, field, grid, *rest))
+    assert abs(lhs - rhs) < 1e-12 * abs(lhs)
+    # a particle's window holds its weight: sum_g w = (2 pi sigma^2)^(3/2) up to the
+    # truncation (window_tol / 40 at the sphere's edge) for the value basis
+    one = np.zeros((se.n, 4, 6))
+    one[:, 0, 0] = 1.0
+    mass = _core.gaussian_window_spread(u, one, grid, *rest)[..., 0].sum() / se.n
+    assert mass == pytest.approx((2 * np.pi * se.sigma**2) ** 1.5, rel=1e-5)
+
+
+def test_stokesian_window_kernels_refuse_bad_input(sheared_cell):
+    from hoomd_confsusp import _core
+
+    x, a, box = sheared_cell
+    mob = RPYMobility(x, a, box, xi=0.8, tol=1e-6)
+    se = SpectralEwaldReciprocal(x, a, box, mob.xi, mob.k_cut)
+    u, grid, sigma, radius, support, cd = se._window_args()
+    c = np.zeros((se.n, 4, 6))
+    bad_u = u.copy()
+    bad_u[0, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        _core.gaussian_window_spread(bad_u, c, grid, sigma, radius, support, cd)
+    with pytest.raises(ValueError, match="coeff"):
+        _core.gaussian_window_spread(u, c[:, :3], grid, sigma, radius, support, cd)
+    with pytest.raises(ValueError, match="exceeds the grid"):
+        _core.gaussian_window_spread(u, c, grid, sigma, radius, int(grid.min()) + 1, cd)
+    with pytest.raises(ValueError, match="sigma"):
+        _core.gaussian_window_gather(u, np.zeros((*se.grid, 6)), grid, 0.0, radius, support, cd)
+    with pytest.raises(ValueError, match="field"):
+        _core.gaussian_window_gather(u, np.zeros((*se.grid, 5)), grid, sigma, radius, support, cd)
+    with pytest.raises(ValueError, match="field"):
+        _core.reciprocal_multiply(np.zeros(10), *se._flat_multiplier)
