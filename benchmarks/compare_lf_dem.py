@@ -57,6 +57,14 @@ Run (one simulation at a time; LF_DEM needs a BLAS such as OpenBLAS to be fast):
 
 Runs are cached in ``--work`` (one JSON per run), so a repeated call prints the table
 without rerunning.
+
+``--timing --sizes 500 1000 2000`` only times the two codes on the matched model (first
+``--phis``) per unit strain, from strain ``--timing-warmup`` over ``--timing-strain``
+(no samples on the engine's side; LF_DEM's cost of the window is the difference of two
+runs from the same start), with the load average of each:
+
+    OMP_NUM_THREADS=1 LF_DEM=/path/to/LF_DEM python benchmarks/compare_lf_dem.py \\
+        --timing --phis 0.5 --sizes 500 1000 2000
 """
 
 from __future__ import annotations
@@ -265,6 +273,7 @@ def run_lf_dem(
         "dashpot": col("Viscosity(dashpot)"),
         "hydro": col("Viscosity(hydro)"),
         "overlap_max": -col("min gap"),
+        "dt": col("dt"),
         "cpu_s": (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime),
         "wall_s": wall,
         "load": _load(),
@@ -390,6 +399,65 @@ def summarise(code: str, variant: str, phi: float, n: int, ts: dict, window) -> 
     return row
 
 
+def time_engine(conf: Configuration, strain: float, warmup: float) -> dict:
+    """CPU time of the engine's matched model over ``strain`` after ``warmup`` (no samples)."""
+    small = conf.radii < 0.99
+    spec = engine_spec(conf, warmup + strain)
+    cell = Cell(spec, conf.positions.copy(), conf.radii.copy(), (~small).astype(np.int32),
+                [s.name for s in spec.species], conf.box, conf.box.Ly, [], conf.phi,
+                conf.box.volume)  # fmt: skip
+    sim = ShearCell(spec, cell)
+    sim.advance(warmup)
+    step0, t_cpu = sim.step, time.process_time()
+    sim.advance(warmup + strain)
+    cpu = time.process_time() - t_cpu
+    return {"cpu_s": cpu, "steps": sim.step - step0, "load": _load()}
+
+
+def time_lf_dem(binary: str, conf: Configuration, strain: float, warmup: float, workdir) -> dict:
+    """CPU time of LF_DEM over ``strain`` after ``warmup``: two runs, to warmup and beyond.
+
+    LF_DEM cannot stop and go on within one process as the engine does, so the cost of
+    the window is the difference of a run to ``warmup + strain`` and a run to ``warmup``
+    (the same start, output once per run).
+    """
+    cpu = []
+    for end in (warmup, warmup + strain):
+        ts = run_lf_dem(binary, conf, LF_DEM_MATCHED, end, pathlib.Path(workdir) / f"to{end:g}",
+                        dt_output=end)  # fmt: skip
+        cpu.append(ts["cpu_s"])
+    # LF_DEM's step at the end of the window (adaptive, disp_max): its steps per strain
+    return {"cpu_s": cpu[1] - cpu[0], "load": ts["load"], "dt": float(ts["dt"][-1])}
+
+
+def timing_table(args, binary) -> None:
+    """Per-unit-strain CPU time of both codes, N by N (``--timing``)."""
+    rows = []
+    work = pathlib.Path(args.work or tempfile.mkdtemp(prefix="compare_lf_dem_timing_"))
+    for n in args.sizes:
+        conf = make_configuration(n, args.phis[0], args.seed)
+        ours = time_engine(conf, args.timing_strain, args.timing_warmup)
+        row = [n, f"{ours['cpu_s'] / args.timing_strain:.3g}",
+               f"{ours['steps'] / args.timing_strain:.0f}",
+               f"{1e3 * ours['cpu_s'] / max(ours['steps'], 1):.3g}", ours["load"]]  # fmt: skip
+        if binary:
+            theirs = time_lf_dem(binary, conf, args.timing_strain, args.timing_warmup,
+                                 work / f"timing_n{n}")  # fmt: skip
+            row += [f"{theirs['cpu_s'] / args.timing_strain:.3g}", f"{1 / theirs['dt']:.0f}",
+                    f"{1e3 * theirs['cpu_s'] * theirs['dt'] / args.timing_strain:.3g}",
+                    f"{ours['cpu_s'] / theirs['cpu_s']:.2f}", theirs["load"]]  # fmt: skip
+        else:
+            row += ["-", "-", "-", "-", "-"]
+        rows.append(row)
+        print(row, flush=True)
+    print_table(["N", "engine CPU s/strain", "steps/strain", "ms/step", "load (engine)",
+                 "LF_DEM CPU s/strain", "LF_DEM steps/strain (last dt)", "LF_DEM ms/step",
+                 "engine / LF_DEM", "load (LF_DEM)"], rows,
+                f"phi = {args.phis[0]:g}, bidisperse 1 : 1.4, matched model, strain "
+                f"{args.timing_warmup:g} to {args.timing_warmup + args.timing_strain:g}, one "
+                f"thread each; {machine()}")  # fmt: skip
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=500)
@@ -404,7 +472,22 @@ def main(argv=None) -> None:
     parser.add_argument("--lfdem-only", action="store_true", help="do not run the engine")
     parser.add_argument("--work", help="folder for the runs and their cached results")
     parser.add_argument("--json", help="write the table's rows to this file")
+    parser.add_argument(
+        "--timing",
+        action="store_true",
+        help="only time both codes per unit strain at --sizes (first --phis)",
+    )
+    parser.add_argument("--sizes", type=int, nargs="+", default=[500, 1000, 2000])
+    parser.add_argument("--timing-strain", type=float, default=0.2)
+    parser.add_argument("--timing-warmup", type=float, default=0.05)
     args = parser.parse_args(argv)
+    if args.timing:
+        binary = None if args.ours_only else find_lf_dem()
+        if binary is None and not args.ours_only:
+            print("note: LF_DEM not found ($LF_DEM or LF_DEM on the PATH): its columns are "
+                  "skipped", file=sys.stderr)  # fmt: skip
+        timing_table(args, binary)
+        return
     work = pathlib.Path(args.work or tempfile.mkdtemp(prefix="compare_lf_dem_"))
     work.mkdir(parents=True, exist_ok=True)
     binary = None if args.ours_only else find_lf_dem()

@@ -82,3 +82,18 @@ def test_bulk_viscosity_and_contact_stress_match_lf_dem(phi):
     # the largest overlap (LF_DEM's "min gap" is minus the overlap over the mean radius)
     overlap = np.maximum(-ref["min_gap"], 0.0)
     np.testing.assert_allclose(ts["overlap_max"], overlap, rtol=0.25, atol=2e-4)
+
+
+def test_compare_lf_dem_timing_table_without_lf_dem(monkeypatch, capsys):
+    # the benchmark's timing mode runs the engine alone where LF_DEM is absent, says so,
+    # and leaves LF_DEM's columns empty instead of failing
+    mod = _compare_module()
+    monkeypatch.delenv("LF_DEM", raising=False)
+    monkeypatch.setattr(mod, "find_lf_dem", lambda: None)
+    mod.main(["--timing", "--phis", "0.5", "--sizes", "60", "--timing-strain", "0.004",
+              "--timing-warmup", "0.002"])  # fmt: skip
+    out = capsys.readouterr()
+    assert "LF_DEM not found" in out.err
+    row = [line for line in out.out.splitlines() if line.strip().startswith("60 ")][-1].split()
+    assert float(row[1]) > 0 and int(row[2]) >= 990  # max_strain_step 1e-3: >= 1000 per strain
+    assert row[-1] == "-"
