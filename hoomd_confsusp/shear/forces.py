@@ -12,6 +12,7 @@ import dataclasses
 
 import numpy as np
 
+from hoomd_confsusp import _core
 from hoomd_confsusp.forces import compute_forces
 
 
@@ -48,7 +49,9 @@ class Forces:
         """All forces on the suspension for velocities (vel, omg) at time t.
 
         ``gap_rate``: the walls moving apart at dH/dt (a load-controlled gap).
-        ``wall_partners``: ``self._wall_partners(t, gap_rate)`` if the caller has it.
+        ``wall_partners``: ``self._wall_partners(t, gap_rate)`` if the caller has it
+        (unused where the walls are lattices: the compiled loop finds each sphere's wall
+        particles by index arithmetic, :meth:`_lattice_walls`).
         """
         pos, rad = self.positions, self.radii
         box = self.box_at(t)
@@ -60,27 +63,48 @@ class Forces:
         ov_sum, ov_max, n_c = ss.overlap_mean * ss.n_contacts, ss.overlap_max, ss.n_contacts
         walls_force = [np.zeros(3), np.zeros(3)]
         walls_contact_y = [0.0, 0.0]
-        if wall_partners is None:
+        lattice = None if self.spec.bulk else self._lattice_walls()
+        if lattice is not None:  # lattice walls: the compiled loop finds the partners
+            wall_partners = [None, None]
+            disp, wv = self.wall_displacements(t), self.wall_velocities(t)
+            for side in (0, 1):
+                v_wall = np.array([wv[side], (side - 0.5) * gap_rate, 0.0])
+                sw = _core.lattice_wall_forces(
+                    pos, vel, omg, rad, *box.core_args(), box.velocity_jump, lattice[side],
+                    disp[side], v_wall, *self.wall_lub.core_args(), *self.con.core_args(),
+                    self.wall_lub.enabled,
+                )  # fmt: skip
+                f_h += sw["force_hydro"]
+                f_c += sw["force_contact"]
+                torque += sw["torque"]
+                w_h += sw["virial_hydro"]
+                w_c += sw["virial_contact"]
+                walls_force[side] = sw["wall_force"]
+                walls_contact_y[side] = float(sw["wall_contact_y"])
+                ov_sum += float(sw["overlap_sum"])
+                ov_max = max(ov_max, float(sw["overlap_max"]))
+                n_c += int(sw["n_contacts"])
+        elif wall_partners is None:
             wall_partners = self._wall_partners(t, gap_rate)
-        for side, partners in enumerate(wall_partners):
-            if partners is None:
+        for side, wp in enumerate(wall_partners):
+            if wp is None:
                 continue
-            pairs, ppos, prad, pvel, lever = partners
-            m = len(prad)
-            cpos = np.vstack([pos, ppos])
-            crad = np.concatenate([rad, prad])
-            cvel = np.vstack([vel, pvel])
-            comg = np.vstack([omg, np.zeros((m, 3))])
+            # only the spheres near the wall take part: their arrays, then the partners'
+            s, k = wp.spheres, len(wp.spheres)
+            cpos = np.concatenate([pos[s], wp.positions])
+            crad = np.concatenate([rad[s], wp.radii])
+            cvel = np.concatenate([vel[s], wp.velocities])
+            comg = np.concatenate([omg[s], np.zeros((len(wp.radii), 3))])
             sw = compute_forces(cpos, crad, box, cvel, comg, self.wall_lub, self.con,
-                                pairs=pairs, volume=V)  # fmt: skip
-            f_h += sw.force_hydro[: self.n]
-            f_c += sw.force_contact[: self.n]
-            torque += sw.torque[: self.n]
+                                pairs=wp.local_pairs, volume=V)  # fmt: skip
+            f_h[s] += sw.force_hydro[:k]
+            f_c[s] += sw.force_contact[:k]
+            torque[s] += sw.torque[:k]
             # measure the virial from the wall plane (not a virtual sphere's centre)
-            w_h += sw.virial_hydro - np.outer(lever, sw.force_hydro[: self.n].sum(axis=0))
-            w_c += sw.virial_contact - np.outer(lever, sw.force_contact[: self.n].sum(axis=0))
-            walls_force[side] = -sw.force[self.n :].sum(axis=0)
-            walls_contact_y[side] = -float(sw.force_contact[self.n :, 1].sum())
+            w_h += sw.virial_hydro - np.outer(wp.lever, sw.force_hydro[:k].sum(axis=0))
+            w_c += sw.virial_contact - np.outer(wp.lever, sw.force_contact[:k].sum(axis=0))
+            walls_force[side] = -sw.force[k:].sum(axis=0)
+            walls_contact_y[side] = -float(sw.force_contact[k:, 1].sum())
             ov_sum += sw.overlap_mean * sw.n_contacts
             ov_max = max(ov_max, sw.overlap_max)
             n_c += sw.n_contacts

@@ -235,35 +235,6 @@ class Integration:
             self.time = t0 + steps * dt
             self._check_stable()
 
-    def _lattice_rows(self) -> np.ndarray:
-        """The walls as lattices for the C++ loop (empty where it takes candidate lists).
-
-        Returns (2, 7) rows (y, radius, spacing_x, spacing_z, row_shift, nx, nz) of the
-        bottom and top wall, or (0, 7) for a bulk cell or a lattice that does not tile the
-        box. With the rows the loop finds each sphere's partners by index arithmetic: at
-        the seed's 0.1a wall particles a candidate list holds about 80 wall particles per
-        sphere near a wall, of which 1 or 2 are within reach.
-        """
-        none = np.zeros((0, 7))
-        walls = self.cell.walls
-        if self.spec.bulk or len(walls) != 2:
-            return none
-        box = self.cell.box
-        rows = {}
-        a_max = float(self.radii.max())
-        for w in walls:
-            tiles = (abs(w.nx * w.spacing_x - box.Lx) <= 1e-9 * box.Lx
-                     and abs(w.nz * w.spacing_z - box.Lz) <= 1e-9 * box.Lz)  # fmt: skip
-            # the loop visits each site once only while a sphere's reach is below L/2
-            reach = a_max + w.radius + self.wall_lub.h_max * a_max
-            if not tiles or 2.0 * reach >= min(box.Lx, box.Lz):
-                return none
-            rows[0 if w.side < 0 else 1] = [w.y, w.radius, w.spacing_x, w.spacing_z,
-                                           w.row_shift, w.nx, w.nz]  # fmt: skip
-        if sorted(rows) != [0, 1]:
-            return none
-        return np.ascontiguousarray([rows[0], rows[1]], dtype=np.float64)
-
     def _check_stable(self) -> None:
         """Stop with a clear message when the explicit integration has blown up."""
         scale = max(1.0, abs(self.strain_rate(self.time)) * self.cell.box.Ly)

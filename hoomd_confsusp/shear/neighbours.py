@@ -9,10 +9,39 @@ sphere per nearby sphere whose contact and lubrication are those of the plane.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from hoomd_confsusp.box import Box
 from hoomd_confsusp.neighbors import neighbor_pairs
+
+
+class WallPartners(NamedTuple):
+    """The suspension spheres near one wall and their partners on it.
+
+    ``pairs`` index the suspension (0..n-1) then the partners (n + k); ``spheres`` are the
+    suspension spheres that appear in a pair (sorted, distinct) and ``local_pairs`` the same
+    pairs indexing ``spheres`` then the partners (len(spheres) + k), so that a force
+    evaluation or assembly of the wall's pairs needs only those spheres' arrays.
+    ``lever`` is the shift (3,) from a partner's centre to the wall plane (the virial is
+    measured from the plane).
+    """
+
+    pairs: tuple
+    positions: np.ndarray
+    radii: np.ndarray
+    velocities: np.ndarray
+    lever: np.ndarray
+    spheres: np.ndarray
+    local_pairs: tuple
+
+
+def _local(i: np.ndarray, k: np.ndarray, n: int):
+    """``WallPartners``' pairs, spheres and local pairs for sphere i and partner k."""
+    spheres, local = np.unique(i, return_inverse=True)
+    pairs = (i.astype(np.int32), (n + k).astype(np.int32))
+    return pairs, spheres, (local.astype(np.int32), (len(spheres) + k).astype(np.int32))
 
 
 class NeighbourLists:
@@ -61,14 +90,55 @@ class NeighbourLists:
         self._wall_index = []
         for pairs in out:
             uniq, local = np.unique(pairs[:, 1], return_inverse=True)
-            cp = (pairs[:, 0].astype(np.int32), (self.n + local).astype(np.int32))
-            self._wall_index.append((uniq, cp))
+            self._wall_index.append((uniq, *_local(pairs[:, 0], local, self.n)))
         return out
 
     def refresh_neighbors(self) -> None:
         """Forget the cached lists (they are rebuilt at the next evaluation)."""
         self._pairs = None
         self._wall_pairs = None
+
+    def _lattice_rows(self) -> np.ndarray:
+        """The walls as lattices for the C++ loop (empty where it takes candidate lists).
+
+        Returns (2, 7) rows (y, radius, spacing_x, spacing_z, row_shift, nx, nz) of the
+        bottom and top wall, or (0, 7) for a bulk cell or a lattice that does not tile the
+        box. With the rows the loop finds each sphere's partners by index arithmetic: at
+        the seed's 0.1a wall particles a candidate list holds about 80 wall particles per
+        sphere near a wall, of which 1 or 2 are within reach. The overdamped engine and
+        the samples use them too (:meth:`_lattice_walls`).
+        """
+        none = np.zeros((0, 7))
+        walls = self.cell.walls
+        if self.spec.bulk or len(walls) != 2:
+            return none
+        box = self.cell.box
+        rows = {}
+        a_max = float(self.radii.max())
+        for w in walls:
+            tiles = (abs(w.nx * w.spacing_x - box.Lx) <= 1e-9 * box.Lx
+                     and abs(w.nz * w.spacing_z - box.Lz) <= 1e-9 * box.Lz)  # fmt: skip
+            # the loop visits each site once only while a sphere's reach is below L/2
+            reach = a_max + w.radius + self.wall_lub.h_max * a_max
+            if not tiles or 2.0 * reach >= min(box.Lx, box.Lz):
+                return none
+            rows[0 if w.side < 0 else 1] = [w.y, w.radius, w.spacing_x, w.spacing_z,
+                                           w.row_shift, w.nx, w.nz]  # fmt: skip
+        if sorted(rows) != [0, 1]:
+            return none
+        return np.ascontiguousarray([rows[0], rows[1]], dtype=np.float64)
+
+    def _lattice_walls(self) -> np.ndarray | None:
+        """The walls as lattice rows for the compiled wall forces, or None (partner lists).
+
+        The compiled evaluation moves the walls along x: other shear directions take the
+        partner lists.
+        """
+        d = self.direction
+        if not (d[0] > 0.0 and d[1] == 0.0 and d[2] == 0.0):
+            return None
+        rows = self._lattice_rows()
+        return rows if len(rows) == 2 else None
 
     #: radius of the virtual sphere that stands for a smooth wall, in units of the
     #: largest suspension radius: its resistances are those of a sphere-plane pair to
@@ -83,9 +153,7 @@ class NeighbourLists:
         behind it, whose contact and lubrication with the sphere are those of the plane.
 
         Returns:
-            per side (bottom, top) ``None`` or ``(pairs, positions, radii, velocities,
-            lever)``, with pairs indexing the suspension then the partners, and ``lever``
-            the shift (3,) from the virial's partner centre to the wall plane.
+            per side (bottom, top) ``None`` or a :class:`WallPartners`.
         """
         if self.spec.bulk:
             return [None, None]
@@ -98,15 +166,16 @@ class NeighbourLists:
                 for side in (0, 1)]  # fmt: skip
         if self.cell.walls:
             lists = self._wall_candidates(t)
-            for side, (wall, pairs, (uniq, cp)) in enumerate(
+            for side, (wall, pairs, (uniq, cp, spheres, local)) in enumerate(
                 zip(self.cell.walls, lists, self._wall_index, strict=True)
             ):
                 if len(pairs) == 0:
                     out.append(None)
                     continue
                 m = len(uniq)
-                out.append((cp, wall.positions(offsets[side], uniq), np.full(m, wall.radius),
-                            np.tile(wvel[side], (m, 1)), np.zeros(3)))  # fmt: skip
+                out.append(WallPartners(cp, wall.positions(offsets[side], uniq),
+                                        np.full(m, wall.radius), np.tile(wvel[side], (m, 1)),
+                                        np.zeros(3), spheres, local))  # fmt: skip
             return out
         big = self.SMOOTH_WALL_RADIUS * float(self.radii.max())
         reach = self.lub.h_max * float(self.radii.max()) + self.skin
@@ -120,7 +189,8 @@ class NeighbourLists:
             ppos = self.positions[near].copy()
             ppos[:, 1] = y_plane - sign * big
             m = len(near)
-            cp = (near.astype(np.int32), (self.n + np.arange(m)).astype(np.int32))
+            cp, spheres, local = _local(near, np.arange(m), self.n)
             lever = np.array([0.0, sign * big, 0.0])
-            out.append((cp, ppos, np.full(m, big), np.tile(wvel[side], (m, 1)), lever))
+            out.append(WallPartners(cp, ppos, np.full(m, big), np.tile(wvel[side], (m, 1)),
+                                    lever, spheres, local))  # fmt: skip
         return out

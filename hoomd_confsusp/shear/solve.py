@@ -101,7 +101,10 @@ class OverdampedSolve:
         pos, rad = self.positions, self.radii
         box = self.box_at(t)
         u_inf, w_inf = self.imposed_flow(pos, t)
-        partners = self._wall_partners(t)  # for the forces and the wall blocks both
+        # the walls' partners serve the forces and the wall blocks both; lattice walls
+        # without lubrication need none (their forces come from the compiled loop)
+        lattice_only = not self.wall_lub.enabled and self._lattice_walls() is not None
+        partners = None if self.spec.bulk or lattice_only else self._wall_partners(t)
         ev = self.evaluate(u_inf, w_inf, t, wall_partners=partners)  # of the affine motion
         # the squeeze couplings precondition the CG path (squeeze_network.hpp); the
         # loaded system has one more unknown and solves otherwise
@@ -115,14 +118,23 @@ class OverdampedSolve:
             return self._loaded_system(t, R, drag), ev, u_inf, w_inf
         # the drags and the wall terms live on the diagonal 6x6 blocks, which the assembled
         # matrix stores: added in place (a sparse sum would copy the matrix twice)
+        blocks = self._drag_blocks()
+        if self.wall_lub.enabled and not self.spec.bulk:
+            blocks = blocks + self._wall_blocks(t, partners)
+        _core.csr_add_diagonal_blocks(R.indptr, R.indices, R.data, blocks)
+        return R, ev, u_inf, w_inf
+
+    def _drag_blocks(self) -> np.ndarray:
+        """The one-body drags as diagonal 6x6 blocks (N, 6, 6), built once per drag."""
+        cached = getattr(self, "_drag_blocks_cache", None)
+        if cached is not None and cached[0] is self.drag_t and cached[1] is self.drag_r:
+            return cached[2]
         blocks = np.zeros((self.n, 6, 6))
         d = np.arange(3)
         blocks[:, d, d] = self.drag_t[:, None]
         blocks[:, d + 3, d + 3] = self.drag_r[:, None]
-        if self.wall_lub.enabled and not self.spec.bulk:
-            blocks += self._wall_blocks(t, partners)
-        _core.csr_add_diagonal_blocks(R.indptr, R.indices, R.data, blocks)
-        return R, ev, u_inf, w_inf
+        self._drag_blocks_cache = (self.drag_t, self.drag_r, blocks)
+        return blocks
 
     def _loaded_system(self, t: float, R, drag) -> scipy.sparse.csr_matrix:
         """The (6N + 1) system of a load-controlled gap.
@@ -145,7 +157,7 @@ class OverdampedSolve:
             for side, partners in enumerate(self._wall_partners(t)):
                 if partners is None:
                     continue
-                pairs, ppos, prad, _, _ = partners
+                pairs, ppos, prad = partners.pairs, partners.positions, partners.radii
                 m = len(prad)
                 full = resistance_matrix(np.vstack([self.positions, ppos]),
                                          np.concatenate([self.radii, prad]), self.box_at(t),
@@ -187,15 +199,17 @@ class OverdampedSolve:
     def _wall_blocks(self, t: float, wall_partners) -> np.ndarray:
         """The suspension's diagonal resistance blocks (N, 6, 6) from lubrication with walls."""
         total = np.zeros((self.n, 6, 6))
-        for partners in wall_partners:
-            if partners is None:
+        for wp in wall_partners:
+            if wp is None:
                 continue
-            pairs, ppos, prad, _, _ = partners
-            cpos = np.vstack([self.positions, ppos])
-            crad = np.concatenate([self.radii, prad])
-            mobile = np.arange(len(crad)) < self.n
-            W = resistance_matrix(cpos, crad, self.box_at(t), self.wall_lub, pairs, mobile=mobile)
-            total += _core.csr_diagonal_blocks(W.indptr, W.indices, W.data)
+            # the spheres near the wall (mobile) and the wall's partners (fixed)
+            s = wp.spheres
+            cpos = np.concatenate([self.positions[s], wp.positions])
+            crad = np.concatenate([self.radii[s], wp.radii])
+            mobile = np.arange(len(crad)) < len(s)
+            W = resistance_matrix(cpos, crad, self.box_at(t), self.wall_lub, wp.local_pairs,
+                                  mobile=mobile)  # fmt: skip
+            total[s] += _core.csr_diagonal_blocks(W.indptr, W.indices, W.data)
         return total
 
 

@@ -24,6 +24,7 @@
 #include "forces.hpp"
 #include "linalg.hpp"
 #include "neighbor.hpp"
+#include "wall_forces.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -237,6 +238,64 @@ NB_MODULE(_core, m) {
           "positions"_a, "velocities"_a, "angular_velocities"_a, "radii"_a, "kind"_a, "Lx"_a,
           "Ly"_a, "Lz"_a, "x_offset"_a, "velocity_jump"_a, "pair_i"_a, "pair_j"_a, "viscosity"_a,
           "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a, "law"_a, "stiffness"_a, "with_lubrication"_a);
+
+    m.def(
+        "lattice_wall_forces",
+        [](Array2 pos, Array2 vel, Array2 omega, Array1 radii, int kind, double Lx, double Ly,
+           double Lz, double x_offset, double velocity_jump, Array1 lattice, double u,
+           Array1 v_wall, double viscosity, double h_min, double h_max, int gap_scale, int form,
+           bool overlaps, int law, double stiffness, bool with_lubrication) {
+            const std::size_t n = check_radii(radii);
+            check_rows(pos, n, "positions");
+            check_rows(vel, n, "velocities");
+            check_rows(omega, n, "angular_velocities");
+            if (lattice.shape(0) != 7 || v_wall.shape(0) != 3)
+                throw std::invalid_argument("lattice: expected (y, radius, spacing_x, spacing_z, "
+                                            "row_shift, nx, nz); v_wall: 3 entries");
+            const double* L = lattice.data();
+            LatticeWall wall;
+            wall.y = L[0], wall.radius = L[1], wall.spacing_x = L[2], wall.spacing_z = L[3];
+            wall.row_shift = L[4], wall.nx = static_cast<long>(L[5]),
+            wall.nz = static_cast<long>(L[6]);
+            if (!(wall.radius > 0.0) || !(wall.spacing_x > 0.0) || !(wall.spacing_z > 0.0) ||
+                wall.nx < 1 || wall.nz < 1 || !std::isfinite(wall.y + wall.row_shift + u))
+                throw std::invalid_argument("lattice: radius and spacings must be positive, "
+                                            "nx and nz at least 1, y, row_shift and u finite");
+            const Box box = make_box(kind, Lx, Ly, Lz, x_offset, velocity_jump);
+            const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
+            const ContactParams con = make_contact(law, stiffness);
+            const Vec3 vw{v_wall.data()[0], v_wall.data()[1], v_wall.data()[2]};
+            std::vector<double> fh(3 * n, 0.0), fc(3 * n, 0.0), tq(3 * n, 0.0);
+            LatticeWallTotals t;
+            {
+                nb::gil_scoped_release release;
+                t = lattice_wall_forces(wall, u, vw, box, n, pos.data(), vel.data(), omega.data(),
+                                        radii.data(), lub, con, with_lubrication, fh.data(),
+                                        fc.data(), tq.data());
+            }
+            nb::dict out;
+            out["force_hydro"] = to_numpy(std::move(fh), {n, 3});
+            out["force_contact"] = to_numpy(std::move(fc), {n, 3});
+            out["torque"] = to_numpy(std::move(tq), {n, 3});
+            out["virial_hydro"] = to_numpy(
+                std::vector<double>(t.pairs.virial_hydro.m, t.pairs.virial_hydro.m + 9), {3, 3});
+            out["virial_contact"] = to_numpy(
+                std::vector<double>(t.pairs.virial_contact.m, t.pairs.virial_contact.m + 9),
+                {3, 3});
+            out["n_lubricated"] = t.pairs.n_lubricated;
+            out["n_contacts"] = t.pairs.n_contacts;
+            out["overlap_sum"] = t.pairs.overlap_sum;
+            out["overlap_max"] = t.pairs.overlap_max;
+            out["wall_force"] = to_numpy(
+                std::vector<double>{t.wall_force.x, t.wall_force.y, t.wall_force.z}, {3});
+            out["wall_contact_y"] = t.wall_contact_y;
+            return out;
+        },
+        "positions"_a, "velocities"_a, "angular_velocities"_a, "radii"_a, "kind"_a, "Lx"_a,
+        "Ly"_a, "Lz"_a, "x_offset"_a, "velocity_jump"_a, "lattice"_a, "u"_a, "v_wall"_a,
+        "viscosity"_a, "h_min"_a, "h_max"_a, "gap_scale"_a, "form"_a, "overlaps"_a, "law"_a,
+        "stiffness"_a, "with_lubrication"_a,
+        "Forces, torques, virials and counts of one lattice wall's particles on the spheres.");
 
     m.def("resistance_csr",
           [](Array2 pos, Array1 radii, int kind, double Lx, double Ly, double Lz, double x_offset,

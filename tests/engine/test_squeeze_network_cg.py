@@ -191,7 +191,7 @@ def test_engine_system_is_lubrication_plus_walls_plus_drag():
     for partners in sim._wall_partners(t):
         if partners is None:
             continue
-        pairs, ppos, prad, _, _ = partners
+        pairs, ppos, prad = partners.pairs, partners.positions, partners.radii
         full = resistance_matrix(np.vstack([sim.positions, ppos]),
                                  np.concatenate([sim.radii, prad]), box, sim.wall_lub,
                                  pairs).toarray()  # fmt: skip
