@@ -65,11 +65,14 @@ def lammps_executable():
 
 
 def embedded(n: int, phi: float, steps: int, squeeze: str = "explicit"):
+    """The engine's run; ``squeeze``: explicit, implicit, or all (every lubrication mode
+    implicit, ``Inertial(squeeze="implicit", lubrication="implicit")``)."""
     box = box_for_volume_fraction(np.ones(n), phi)
+    integ = Inertial(stokes_number=ST, self_drag=0.0,
+                     squeeze="explicit" if squeeze == "explicit" else "implicit",
+                     lubrication="implicit" if squeeze == "all" else "explicit")  # fmt: skip
     spec = ShearCellSpec(gap=None, phi=phi, Lx=box.Lx, Lz=box.Lz,
-                         protocol=SteadyShear(strain_total=1e6),
-                         integrator=Inertial(stokes_number=ST, self_drag=0.0,
-                                             squeeze=squeeze))  # fmt: skip
+                         protocol=SteadyShear(strain_total=1e6), integrator=integ)  # fmt: skip
     sim = ShearCell(spec)
     sim.advance(1e6, max_steps=50)
     w0, c0 = time.perf_counter(), time.process_time()
@@ -163,9 +166,9 @@ def main() -> None:
     parser.add_argument(
         "--squeeze",
         nargs="+",
-        default=["explicit", "implicit"],
-        choices=["explicit", "implicit"],
-        help="engine schemes to time",
+        default=["explicit", "implicit", "all"],
+        choices=["explicit", "implicit", "all"],
+        help="engine schemes to time (all: every lubrication mode implicit)",
     )
     args = parser.parse_args()
     set_num_threads(1)
