@@ -348,40 +348,25 @@ def _blocks_from_scalars(sc, d, a):
     A = s(X["XA"], fa) * dd + s(X["YA"], fa) * perp
     B = s(X["YB"], fb) * np.einsum("ijk,pk->pij", _EPS, d)
     C = s(X["XC"], fc) * dd + s(X["YC"], fc) * perp
-    ddd = np.einsum("pij,pk->pijk", dd, d)
-    g1 = np.einsum("pij,pk->pijk", dd - eye / 3, d)
-    g2 = np.einsum("pi,jk->pijk", d, eye) + np.einsum("pj,ik->pijk", d, eye) - 2 * ddd
-    G = (X["XG"] * fb)[:, None, None, None] * g1 + (X["YG"] * fb)[:, None, None, None] * g2
-    ed = np.einsum("ikl,pl->pik", _EPS, d)
-    h = np.einsum("pik,pj->pijk", ed, d)
-    H = (X["YH"] * fc)[:, None, None, None] * (h + np.swapaxes(h, 1, 2))
-    # M in the 5-basis: d0, d1, d2 tensors
-    dm = dd - eye / 3
-    d0 = 1.5 * np.einsum("pij,pkl->pijkl", dm, dm)
-    t1 = np.einsum("pi,jl,pk->pijkl", d, eye, d)
-    d1 = 0.5 * (
-        t1 + t1.transpose(0, 2, 1, 3, 4) + t1.transpose(0, 1, 2, 4, 3) + t1.transpose(0, 2, 1, 4, 3)
-    ) - 2 * np.einsum("pij,pkl->pijkl", dd, dd)
-    ik_jl = np.einsum("ik,jl->ijkl", eye, eye)
-    d2 = 0.5 * (
-        ik_jl
-        + ik_jl.transpose(1, 0, 2, 3)
-        - np.einsum("ij,kl->ijkl", eye, eye)
-        + np.einsum("pij,kl->pijkl", dd, eye)
-        + np.einsum("ij,pkl->pijkl", eye, dd)
-        - t1
-        - t1.transpose(0, 2, 1, 3, 4)
-        - t1.transpose(0, 1, 2, 4, 3)
-        - t1.transpose(0, 2, 1, 4, 3)
-        + np.einsum("pij,pkl->pijkl", dd, dd)
-    )
-    M4 = (
-        (X["XM"] * fm)[:, None, None, None, None] * d0
-        + (X["YM"] * fm)[:, None, None, None, None] * d1
-        + (X["ZM"] * fm)[:, None, None, None, None] * d2
-    )
-    M = np.einsum("kij,pijlm,nlm->pkn", STRESSLET_BASIS, M4, STRESSLET_BASIS)
-    return {"A": A, "B": B, "C": C, "G": G, "H": H, "M": M}
+    # G, H and M contracted with the 5-basis by hand (the basis tensors E_l are symmetric,
+    # traceless and orthonormal; the rank-3 and rank-4 tensors are never formed): with
+    # u_l = E_l d and v_l = d . E_l d, K&K's
+    #   G_ijk = XG (d_i d_j - delta_ij/3) d_k + YG (d_i delta_jk + d_j delta_ik - 2 d_i d_j d_k)
+    #   H_ijk = YH (eps_ikm d_m d_j + eps_jkm d_m d_i)
+    # give E_l : G = XG v_l d + YG (2 u_l - 2 v_l d) and E_l : H = -2 YH u_l x d (as rows
+    # (P, 5, 3); the same contraction over the other index pair is their transpose), and
+    # E:d0:E = 1.5 v v^T, E:d1:E = 2 u.u^T - 2 v v^T, E:d2:E = I - 2 u.u^T + v v^T / 2
+    u = np.einsum("kij,pj->pki", STRESSLET_BASIS, d)
+    v = np.einsum("pki,pi->pk", u, d)
+    vd = v[:, :, None] * d[:, None, :]
+    G5 = s(X["XG"], fb) * vd + s(X["YG"], fb) * (2 * u - 2 * vd)
+    H5 = s(X["YH"], fc) * (-2 * np.cross(u, d[:, None, :]))
+    vv = v[:, :, None] * v[:, None, :]
+    uu = np.einsum("pki,pni->pkn", u, u)
+
+    M = (s(X["XM"], fm) * (1.5 * vv) + s(X["YM"], fm) * (2 * uu - 2 * vv)
+         + s(X["ZM"], fm) * (np.eye(5) - 2 * uu + 0.5 * vv))  # fmt: skip
+    return {"A": A, "B": B, "C": C, "G5": G5, "H5": H5, "M": M}
 
 
 def pair_resistance_blocks(xi_pos, ai, aj, d, kind="minus_farfield"):
@@ -430,7 +415,6 @@ def _assemble_pair(s_i, s_j, d, ai, aj):
         (1, 1): _blocks_from_scalars(s_j[:, 0], -d, aj),
         (1, 0): _blocks_from_scalars(s_j[:, 1], -d, aj),
     }
-    E5 = STRESSLET_BASIS
     P = d.shape[0]
     out = np.zeros((P, 22, 22))
     for al in range(2):
@@ -441,11 +425,12 @@ def _assemble_pair(s_i, s_j, d, ai, aj):
             out[:, r0 : r0 + 3, c0 + 3 : c0 + 6] = np.swapaxes(bt["B"], 1, 2)  # B~
             out[:, r0 + 3 : r0 + 6, c0 : c0 + 3] = b["B"]
             out[:, r0 + 3 : r0 + 6, c0 + 3 : c0 + 6] = b["C"]
-            # G~_ijk = G_jki (of the transposed pair): F_i = G~_ijk E_jk
-            out[:, r0 : r0 + 3, c0 + 6 : c0 + 11] = np.einsum("pjki,ljk->pil", bt["G"], E5)
-            out[:, r0 + 3 : r0 + 6, c0 + 6 : c0 + 11] = np.einsum("pjki,ljk->pil", bt["H"], E5)
-            out[:, r0 + 6 : r0 + 11, c0 : c0 + 3] = np.einsum("pijk,lij->plk", b["G"], E5)
-            out[:, r0 + 6 : r0 + 11, c0 + 3 : c0 + 6] = np.einsum("pijk,lij->plk", b["H"], E5)
+            # G~_ijk = G_jki (of the transposed pair): F_i = G~_ijk E_jk, whose 5-basis
+            # form is the transpose of E_l : G
+            out[:, r0 : r0 + 3, c0 + 6 : c0 + 11] = np.swapaxes(bt["G5"], 1, 2)
+            out[:, r0 + 3 : r0 + 6, c0 + 6 : c0 + 11] = np.swapaxes(bt["H5"], 1, 2)
+            out[:, r0 + 6 : r0 + 11, c0 : c0 + 3] = b["G5"]
+            out[:, r0 + 6 : r0 + 11, c0 + 3 : c0 + 6] = b["H5"]
             out[:, r0 + 6 : r0 + 11, c0 + 6 : c0 + 11] = b["M"]
     return out
 
