@@ -253,14 +253,21 @@ NB_MODULE(_core, m) {
                 throw std::invalid_argument("lattice: expected (y, radius, spacing_x, spacing_z, "
                                             "row_shift, nx, nz); v_wall: 3 entries");
             const double* L = lattice.data();
+            bool finite = std::isfinite(u);
+            for (int k = 0; k < 7; ++k)
+                finite = finite && std::isfinite(L[k]);
+            for (int k = 0; k < 3; ++k)
+                finite = finite && std::isfinite(v_wall.data()[k]);
+            // (checked before the casts: a NaN or huge count would make them undefined)
+            if (!finite || !(L[1] > 0.0) || !(L[2] > 0.0) || !(L[3] > 0.0) || !(L[5] >= 1.0) ||
+                !(L[6] >= 1.0) || L[5] > 1e9 || L[6] > 1e9)
+                throw std::invalid_argument("lattice: radius and spacings must be positive, "
+                                            "nx and nz between 1 and 1e9, every entry, u and "
+                                            "v_wall finite");
             LatticeWall wall;
             wall.y = L[0], wall.radius = L[1], wall.spacing_x = L[2], wall.spacing_z = L[3];
             wall.row_shift = L[4], wall.nx = static_cast<long>(L[5]),
             wall.nz = static_cast<long>(L[6]);
-            if (!(wall.radius > 0.0) || !(wall.spacing_x > 0.0) || !(wall.spacing_z > 0.0) ||
-                wall.nx < 1 || wall.nz < 1 || !std::isfinite(wall.y + wall.row_shift + u))
-                throw std::invalid_argument("lattice: radius and spacings must be positive, "
-                                            "nx and nz at least 1, y, row_shift and u finite");
             const Box box = make_box(kind, Lx, Ly, Lz, x_offset, velocity_jump);
             const LubricationParams lub = make_lub(viscosity, h_min, h_max, gap_scale, form, overlaps);
             const ContactParams con = make_contact(law, stiffness);

@@ -58,6 +58,16 @@ GaussianWindowGrid make_grid(const Grid3& size, double sigma, double radius, int
     return g;
 }
 
+// Positions in grid units within a few cells of the grid (the Python side gives [0, M)):
+// a huge coordinate would make the window's integer indices overflow.
+void check_grid_units(const Array2& u, std::size_t n, const GaussianWindowGrid& g) {
+    check_rows(u, n, "u");
+    for (std::size_t j = 0; j < n; ++j)
+        for (int d = 0; d < 3; ++d)
+            if (std::fabs(u.data()[3 * j + d]) > 4.0 * static_cast<double>(g.size[d]))
+                throw std::invalid_argument("u: positions must lie within the grid (grid units)");
+}
+
 } // namespace
 
 void register_stokesian(nb::module_& m) {
@@ -65,8 +75,8 @@ void register_stokesian(nb::module_& m) {
         "gaussian_window_points",
         [](Array2 u, Grid3 size, double sigma, double radius, int support, Matrix3 cd) {
             const std::size_t n = u.shape(0);
-            check_rows(u, n, "u");
             const GaussianWindowGrid g = make_grid(size, sigma, radius, support, cd);
+            check_grid_units(u, n, g);
             nb::gil_scoped_release release;
             return gaussian_window_points(g, n, u.data());
         },
@@ -78,10 +88,10 @@ void register_stokesian(nb::module_& m) {
         [](Array2 u, Coeff coeff, Grid3 size, double sigma, double radius, int support,
            Matrix3 cd) {
             const std::size_t n = u.shape(0);
-            check_rows(u, n, "u");
             if (coeff.shape(0) != n || coeff.shape(1) != 4 || coeff.shape(2) != 6)
                 throw std::invalid_argument("coeff: expected shape (n, 4, 6)");
             const GaussianWindowGrid g = make_grid(size, sigma, radius, support, cd);
+            check_grid_units(u, n, g);
             std::vector<double> field(6 * g.points());
             {
                 nb::gil_scoped_release release;
@@ -99,8 +109,8 @@ void register_stokesian(nb::module_& m) {
         [](Array2 u, Field field, Grid3 size, double sigma, double radius, int support,
            Matrix3 cd) {
             const std::size_t n = u.shape(0);
-            check_rows(u, n, "u");
             const GaussianWindowGrid g = make_grid(size, sigma, radius, support, cd);
+            check_grid_units(u, n, g);
             if (static_cast<long>(field.shape(0)) != g.size[0] ||
                 static_cast<long>(field.shape(1)) != g.size[1] ||
                 static_cast<long>(field.shape(2)) != g.size[2] || field.shape(3) != 6)

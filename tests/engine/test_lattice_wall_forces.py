@@ -109,6 +109,14 @@ def test_lattice_wall_forces_refuse_bad_lattices():
     bad[2] = 0.0  # spacing_x
     with pytest.raises(ValueError, match="spacings must be positive"):
         _core.lattice_wall_forces(sim.positions, zeros, zeros, sim.radii, *args, bad, *tail)
+    for k, value in ((5, np.nan), (6, 1e300), (0, np.inf)):  # counts, a position
+        bad = rows[0].copy()
+        bad[k] = value
+        with pytest.raises(ValueError, match="finite"):
+            _core.lattice_wall_forces(sim.positions, zeros, zeros, sim.radii, *args, bad, *tail)
+    nan_v = (0.0, np.array([np.nan, 0.0, 0.0]), *tail[2:])
+    with pytest.raises(ValueError, match="v_wall finite"):
+        _core.lattice_wall_forces(sim.positions, zeros, zeros, sim.radii, *args, rows[0], *nan_v)
     with pytest.raises(ValueError, match="lattice: expected"):
         _core.lattice_wall_forces(sim.positions, zeros, zeros, sim.radii, *args, rows[0][:5],
                                   *tail)  # fmt: skip

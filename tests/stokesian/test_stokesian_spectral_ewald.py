@@ -268,6 +268,11 @@ def test_stokesian_window_kernels_refuse_bad_input(sheared_cell):
     bad_u[0, 1] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         _core.gaussian_window_spread(bad_u, c, grid, sigma, radius, support, cd)
+    far_u = u.copy()
+    far_u[0, 0] = 1e300  # would overflow the window's grid indices
+    with pytest.raises(ValueError, match="within the grid"):
+        _core.gaussian_window_gather(far_u, np.zeros((*se.grid, 6)), grid, sigma, radius,
+                                     support, cd)  # fmt: skip
     with pytest.raises(ValueError, match="coeff"):
         _core.gaussian_window_spread(u, c[:, :3], grid, sigma, radius, support, cd)
     with pytest.raises(ValueError, match="exceeds the grid"):
